@@ -1,0 +1,53 @@
+// The code list (§8.1, §10): grid points with at least one crossed +x/+y/+z
+// edge, in octree (Morton) order, with their edge symbols and quantized
+// crossing parameters. Both the encoder and the decoder meet here.
+#ifndef ISC_CODEC_CODELIST_H
+#define ISC_CODEC_CODELIST_H
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "isc/isc.h"
+
+namespace isc::detail {
+
+struct CodeList {
+  std::vector<std::array<uint32_t, 3>> points;  // (i, j, k), octree order
+  std::vector<uint8_t> symbols;                 // 1..7: bit0 x, bit1 y, bit2 z crossed
+  std::vector<uint16_t> tcodes;                 // q per crossed edge, point order then x, y, z
+};
+
+// §10.1 octree depth: smallest d >= 1 with 2^d >= max dimension.
+int octree_depth(const std::array<uint32_t, 3>& dims);
+
+// §10.1: octree bits of a code list already sorted in octree order.
+std::vector<uint8_t> octree_encode(const std::array<uint32_t, 3>& dims,
+                                   const std::vector<std::array<uint32_t, 3>>& points, uint64_t* bit_count);
+// §10.1: points of the octree stream; `name` for messages. Throws on every rule.
+std::vector<std::array<uint32_t, 3>> octree_decode(const std::array<uint32_t, 3>& dims, const std::vector<uint8_t>& bits,
+                                                   uint32_t point_count, const std::string& name);
+
+// §6.1 codec 1.
+std::vector<uint8_t> deflate_stream(const std::vector<uint8_t>& raw, int level);
+std::vector<uint8_t> inflate_stream(const std::vector<uint8_t>& comp, uint32_t raw_size, const std::string& what);
+
+// The surface of a code list: streams compressed, triangle_count left 0.
+Surface pack_surface(const Grid& grid, const CodeList& list, double isovalue, int tbits, bool origin_inside, int level);
+
+// §10: all three streams of a surface into a code list (checks §10.1-§10.3).
+CodeList decode_code_list(const Grid& grid, const Surface& surface, const std::string& name);
+
+// §10.4 + §11: signs and the canonical mesh. With `count_only`, only counts
+// triangles (positions and triangles stay empty). Throws EdgeSetInconsistent.
+struct PolygonizeResult {
+  Mesh mesh;
+  uint64_t triangles = 0;
+  uint64_t extra_vertices = 0;  // §11.3 loop centre vertices, numbered after the E edge vertices
+};
+PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_inside, int tbits, bool count_only,
+                            const std::string& name);
+
+}  // namespace isc::detail
+
+#endif

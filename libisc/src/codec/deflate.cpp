@@ -1,0 +1,46 @@
+// §6.1 codec 1, "deflate": each stream is one zlib (RFC 1950) stream.
+#include <zlib.h>
+
+#include "codec/codelist.h"
+
+namespace isc::detail {
+
+std::vector<uint8_t> deflate_stream(const std::vector<uint8_t>& raw, int level) {
+  if (raw.empty()) return {};  // §6.1: an empty stream is stored with comp_size 0
+  uLongf bound = compressBound(uLong(raw.size()));
+  std::vector<uint8_t> out(bound);
+  int rc = compress2(out.data(), &bound, raw.data(), uLong(raw.size()), level);
+  if (rc != Z_OK) throw Error(ErrorCode::InvalidArgument, "zlib compress2 failed with code " + std::to_string(rc));
+  out.resize(bound);
+  return out;
+}
+
+std::vector<uint8_t> inflate_stream(const std::vector<uint8_t>& comp, uint32_t raw_size, const std::string& what) {
+  std::vector<uint8_t> out(raw_size);
+  if (raw_size == 0) return out;
+  z_stream zs{};
+  if (inflateInit(&zs) != Z_OK) throw Error(ErrorCode::StreamCorrupt, what + ": zlib inflateInit failed");
+  zs.next_in = const_cast<Bytef*>(comp.data());
+  zs.avail_in = uInt(comp.size());
+  zs.next_out = out.data();
+  zs.avail_out = uInt(out.size());
+  int rc = inflate(&zs, Z_FINISH);
+  size_t produced = zs.total_out, consumed = zs.total_in;
+  const char* msg = zs.msg;
+  inflateEnd(&zs);
+  if (rc != Z_STREAM_END) {
+    std::string why = rc == Z_BUF_ERROR && produced == raw_size ? "inflates to more than raw_size bytes"
+                      : rc == Z_BUF_ERROR                       ? "ends before raw_size bytes"
+                                                                : std::string("is not valid zlib data") + (msg ? std::string(" (") + msg + ")" : "");
+    throw Error(ErrorCode::StreamCorrupt, what + " " + why + " (§6.1)");
+  }
+  if (produced != raw_size)
+    throw Error(ErrorCode::StreamCorrupt, what + " inflates to " + std::to_string(produced) + " bytes, not raw_size " +
+                                              std::to_string(raw_size) + " (§6.1)");
+  if (consumed != comp.size())
+    throw Error(ErrorCode::StreamCorrupt, what + " has " + std::to_string(comp.size() - consumed) +
+                                              " bytes after the end of its zlib stream (§6.1)");
+  return out;
+}
+
+}  // namespace isc::detail

@@ -1,0 +1,219 @@
+// §8 the encoder: volume -> code list -> streams -> surface.
+// Memory: the volume plus O(surface size) — one pass over the volume collects
+// the crossed edges, which are then sorted into octree order.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "codec/codelist.h"
+#include "format/limits.h"
+
+namespace isc {
+namespace detail {
+namespace {
+
+uint64_t morton(uint32_t i, uint32_t j, uint32_t k) {
+  uint64_t key = 0;
+  for (int b = 0; b < 16; ++b)
+    key |= (uint64_t((i >> b) & 1) << (3 * b)) | (uint64_t((j >> b) & 1) << (3 * b + 1)) |
+           (uint64_t((k >> b) & 1) << (3 * b + 2));
+  return key;
+}
+
+struct Entry {
+  uint64_t key;
+  uint32_t first_t;
+  uint8_t symbol;
+};
+
+// §8.2 quantizer. `t` is NaN when an end is NaN or -inf; the crossing is
+// then put at the inside end, like a padding point (§8.3).
+uint16_t quantize(double t, int m, bool lower_end_inside) {
+  const uint32_t levels = uint32_t(1) << m;
+  if (std::isnan(t)) return lower_end_inside ? 0 : uint16_t(levels - 1);
+  if (t < 0) t = 0;
+  double q = std::floor(t * double(levels));
+  if (q > double(levels - 1)) q = double(levels - 1);
+  return uint16_t(q);
+}
+
+template <class T>
+void scan(const Volume& vol, double c, int m, bool close, std::vector<Entry>* entries, std::vector<uint16_t>* tcodes,
+          bool* origin_inside) {
+  const T* v = reinterpret_cast<const T*>(vol.data.data());
+  const int64_t sx = vol.dims[0], sy = vol.dims[1], sz = vol.dims[2];
+  const int64_t o = close ? 1 : 0;
+  const int64_t gx = sx + 2 * o, gy = sy + 2 * o, gz = sz + 2 * o;
+  // Source value at coded point (I, J, K); `in` false outside the source.
+  auto at = [&](int64_t I, int64_t J, int64_t K, bool* in) -> double {
+    int64_t i = I - o, j = J - o, k = K - o;
+    if (i < 0 || j < 0 || k < 0 || i >= sx || j >= sy || k >= sz) {
+      *in = false;
+      return std::nan("");
+    }
+    double x = double(v[(k * sy + j) * sx + i]);
+    *in = x >= c;  // §8.1 inside iff v >= c (NaN is outside)
+    return x;
+  };
+  bool in0;
+  at(0, 0, 0, &in0);
+  *origin_inside = in0;
+  for (int64_t K = 0; K < gz; ++K)
+    for (int64_t J = 0; J < gy; ++J)
+      for (int64_t I = 0; I < gx; ++I) {
+        bool ip;
+        double vp = at(I, J, K, &ip);
+        uint8_t sym = 0;
+        uint16_t q[3];
+        const int64_t nb[3][3] = {{I + 1, J, K}, {I, J + 1, K}, {I, J, K + 1}};
+        const bool room[3] = {I + 1 < gx, J + 1 < gy, K + 1 < gz};
+        for (int a = 0; a < 3; ++a) {
+          if (!room[a]) continue;
+          bool iq;
+          double vq = at(nb[a][0], nb[a][1], nb[a][2], &iq);
+          if (ip == iq) continue;
+          sym |= uint8_t(1 << a);
+          double t = (c - vp) / (vq - vp);  // NaN when an end is padding or NaN
+          q[a] = quantize(t, m, ip);
+        }
+        if (!sym) continue;
+        Entry e{morton(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym};
+        for (int a = 0; a < 3; ++a)
+          if (sym & (1 << a)) tcodes->push_back(q[a]);
+        entries->push_back(e);
+      }
+}
+
+void scan_any(const Volume& vol, double c, int m, bool close, std::vector<Entry>* e, std::vector<uint16_t>* t, bool* oi) {
+  switch (vol.type) {
+    case VoxelType::U8: return scan<uint8_t>(vol, c, m, close, e, t, oi);
+    case VoxelType::I8: return scan<int8_t>(vol, c, m, close, e, t, oi);
+    case VoxelType::U16: return scan<uint16_t>(vol, c, m, close, e, t, oi);
+    case VoxelType::I16: return scan<int16_t>(vol, c, m, close, e, t, oi);
+    case VoxelType::U32: return scan<uint32_t>(vol, c, m, close, e, t, oi);
+    case VoxelType::I32: return scan<int32_t>(vol, c, m, close, e, t, oi);
+    case VoxelType::F32: return scan<float>(vol, c, m, close, e, t, oi);
+    case VoxelType::F64: return scan<double>(vol, c, m, close, e, t, oi);
+  }
+  throw Error(ErrorCode::InvalidArgument, "volume has an unknown voxel type");
+}
+
+uint32_t checked_u32(size_t n, const char* what) {
+  if (n > limits::kMaxEdges)
+    throw Error(ErrorCode::SurfaceCounts, std::string("surface has ") + std::to_string(n) + " " + what +
+                                              ", more than the 2^28 limit of §9");
+  return uint32_t(n);
+}
+
+}  // namespace
+
+Surface pack_surface(const Grid& grid, const CodeList& list, double c, int tbits, bool origin_inside, int level) {
+  Surface s;
+  s.isovalue = c;
+  s.tbits = tbits;
+  s.codec = Codec::Deflate;
+  s.origin_inside = origin_inside;
+  s.point_count = checked_u32(list.points.size(), "points");
+  s.edge_count = checked_u32(list.tcodes.size(), "crossed edges");
+  uint64_t bits = 0;
+  std::vector<uint8_t> raw[3];
+  raw[0] = octree_encode(grid.dims, list.points, &bits);
+  raw[1] = list.symbols;
+  raw[2].reserve(list.tcodes.size() * (tbits <= 8 ? 1 : 2));
+  for (uint16_t q : list.tcodes) {
+    raw[2].push_back(uint8_t(q));
+    if (tbits > 8) raw[2].push_back(uint8_t(q >> 8));  // §10.3 u16 little-endian
+  }
+  for (int k = 0; k < 3; ++k) {
+    s.raw_size[k] = uint32_t(raw[k].size());
+    s.stream[k] = deflate_stream(raw[k], level);
+  }
+  return s;
+}
+
+Surface encode_surface(const Volume& vol, const Grid& grid, double c, const EncodeOptions& opt) {
+  std::vector<Entry> entries;
+  std::vector<uint16_t> tscan;
+  bool origin_inside = false;
+  scan_any(vol, c, opt.tbits, opt.close, &entries, &tscan, &origin_inside);
+  checked_u32(tscan.size(), "crossed edges");
+  // §10.1: the code list is in octree preorder, which is Morton order.
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
+  CodeList list;
+  list.points.reserve(entries.size());
+  list.symbols.reserve(entries.size());
+  list.tcodes.reserve(tscan.size());
+  for (const Entry& e : entries) {
+    uint32_t p[3] = {0, 0, 0};
+    for (int b = 0; b < 16; ++b)
+      for (int a = 0; a < 3; ++a) p[a] |= uint32_t((e.key >> (3 * b + a)) & 1) << b;
+    list.points.push_back({p[0], p[1], p[2]});
+    list.symbols.push_back(e.symbol);
+    int n = __builtin_popcount(e.symbol);
+    for (int k = 0; k < n; ++k) list.tcodes.push_back(tscan[e.first_t + k]);
+  }
+  entries.clear();
+  entries.shrink_to_fit();
+  tscan.clear();
+  tscan.shrink_to_fit();
+
+  Surface s = pack_surface(grid, list, c, opt.tbits, origin_inside, opt.deflate_level);
+  PolygonizeResult pr = polygonize(grid, list, origin_inside, opt.tbits, /*count_only=*/true, "encoder");
+  if (pr.triangles > 4ull * s.edge_count)
+    throw Error(ErrorCode::TriangleCount, "encoder produced more triangles than §6 allows");
+  s.triangle_count = uint32_t(pr.triangles);
+  return s;
+}
+
+}  // namespace detail
+
+bool tbits_reach_voxel_depth(VoxelType type, int tbits) {
+  return voxel_type_is_integer(type) && tbits >= voxel_type_bits(type);
+}
+
+File encode(const Volume& vol, const EncodeOptions& opt) {
+  if (opt.isovalues.empty()) throw Error(ErrorCode::InvalidArgument, "encode: no isovalue given");
+  for (double c : opt.isovalues)
+    if (!std::isfinite(c)) throw Error(ErrorCode::InvalidArgument, "encode: isovalue is not finite (§6)");
+  if (opt.tbits < 1 || opt.tbits > 16)
+    throw Error(ErrorCode::InvalidArgument, "encode: tbits = " + std::to_string(opt.tbits) + " is outside 1..16 (§6)");
+  if (opt.codec == Codec::Context)
+    throw Error(ErrorCode::UnsupportedCodec, "encode: codec 'context' (id 2) is reserved for a later version (§6.1)");
+  if (opt.codec != Codec::Deflate) throw Error(ErrorCode::UnsupportedCodec, "encode: unknown codec (§6.1)");
+  if (opt.deflate_level < 1 || opt.deflate_level > 9)
+    throw Error(ErrorCode::InvalidArgument, "encode: deflate level must be 1..9");
+  if (opt.isovalues.size() > limits::kMaxSurfaces)
+    throw Error(ErrorCode::InvalidArgument, "encode: more than 65535 isovalues (§9)");
+  const std::string src = vol.source.empty() ? std::string("volume") : vol.source;
+  if (vol.data.size() != vol.voxel_count() * voxel_size(vol.type))
+    throw Error(ErrorCode::InvalidArgument, src + ": voxel data size does not match dims and type");
+  File f;
+  const uint32_t pad = opt.close ? 2 : 0;
+  for (int a = 0; a < 3; ++a) {
+    uint64_t d = uint64_t(vol.dims[a]) + pad;
+    if (vol.dims[a] < limits::kMinDim || d > limits::kMaxDim)
+      throw Error(ErrorCode::GridDims, src + ": " + "xyz"[a] + "-dimension " + std::to_string(vol.dims[a]) +
+                                           (opt.close ? " (+2 for --close)" : "") + " is outside 2..32768 (§5, §9)");
+    f.grid.dims[a] = uint32_t(d);
+  }
+  if (uint64_t(f.grid.dims[0]) * f.grid.dims[1] > limits::kMaxSliceSize)
+    throw Error(ErrorCode::GridDims, src + ": nx*ny exceeds 2^25 (§9)");
+  f.grid.voxel_type = vol.type;
+  f.grid.padded = opt.close;
+  f.grid.affine = vol.affine;
+  if (opt.close)  // §8.3: coded index I is source index I - 1
+    for (int r = 0; r < 3; ++r) f.grid.affine.m[r][3] -= vol.affine.m[r][0] + vol.affine.m[r][1] + vol.affine.m[r][2];
+  vol.value_range(&f.grid.value_min, &f.grid.value_max);
+  if (!std::isfinite(f.grid.value_min) || !std::isfinite(f.grid.value_max)) {
+    f.grid.value_min = 0;
+    f.grid.value_max = 0;
+  }
+  double det = f.grid.affine.determinant();
+  if (!(det != 0.0) || !std::isfinite(det)) throw Error(ErrorCode::GridAffine, src + ": index-to-world affine is singular");
+  for (double c : opt.isovalues) f.surfaces.push_back(detail::encode_surface(vol, f.grid, c, opt));
+  f.metadata = opt.metadata;
+  return f;
+}
+
+}  // namespace isc

@@ -1,0 +1,404 @@
+// §10.4 sign recovery and §11 polygonization.
+//
+// The mesh is built by the table-free construction of §11.2-§11.3 (face
+// segments, cell loops, fan triangulation). Running that construction for
+// every cell would be slow, so it is run once per (corner configuration,
+// ambiguous-face decisions) pair at start-up and cached: the cache is the
+// construction, not a hand-written table.
+//
+// The volume is swept one z-slice at a time; only two slices of signs,
+// crossing bitmaps and vertex indices are held (about 10 bytes per grid
+// point of a slice), so memory is O(nx*ny + surface), not O(volume).
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+
+#include "codec/codelist.h"
+
+namespace isc::detail {
+namespace {
+
+// §11.2 faces: corners counter-clockwise seen from outside the cell.
+constexpr int kFace[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+
+// §11.1 local edge joining two corners that differ in one coordinate.
+int local_edge(int c1, int c2) {
+  int lo = std::min(c1, c2), axis = (c1 ^ c2) == 1 ? 0 : (c1 ^ c2) == 2 ? 1 : 2;
+  int a = lo & 1, b = (lo >> 1) & 1, c = (lo >> 2) & 1;
+  if (axis == 0) return b + 2 * c;
+  if (axis == 1) return 4 + a + 2 * c;
+  return 8 + a + 2 * b;
+}
+
+// §11.2 the face's two u-edges and their lower-end corners: {edge w=0, corner, edge w=1, corner}.
+void face_u_edges(int f, int out[4]) {
+  int s = f & 1;
+  if (f < 2) { out[0] = 4 + s; out[1] = s; out[2] = 4 + s + 2; out[3] = s + 4; }           // ±x: u = y
+  else if (f < 4) { out[0] = s; out[1] = 2 * s; out[2] = s + 2; out[3] = 2 * s + 4; }       // ±y: u = x, w = z
+  else { out[0] = 2 * s; out[1] = 4 * s; out[2] = 1 + 2 * s; out[3] = 4 * s + 2; }          // ±z: u = x, w = y
+}
+
+struct CaseTable {
+  uint8_t namb = 0;
+  uint8_t e_in[6], e_out[6];
+  uint16_t crossed = 0;        // mask of crossed local edges
+  uint32_t offset[64] = {};    // into `tris`, per decision combination
+  uint8_t ntri[64] = {};
+  uint32_t centre_offset[64] = {};  // into `centre`: the loop around the centre vertex, if any
+  uint8_t centre_n[64] = {};
+};
+
+struct Tables {
+  CaseTable cases[256];
+  std::vector<std::array<uint8_t, 3>> tris;
+  std::vector<uint8_t> centre;
+};
+
+// Faces of the cell that contain local edge e, as a bit mask over f = 0..5.
+int edge_faces(int e) {
+  if (e < 4) return (1 << (2 + (e & 1))) | (1 << (4 + (e >> 1)));      // x-edge b+2c: faces ±y(b), ±z(c)
+  if (e < 8) return (1 << ((e - 4) & 1)) | (1 << (4 + ((e - 4) >> 1))); // y-edge 4+a+2c: ±x(a), ±z(c)
+  return (1 << ((e - 8) & 1)) | (1 << (2 + ((e - 8) >> 1)));           // z-edge 8+a+2b: ±x(a), ±y(b)
+}
+
+constexpr int kMinusFaces = (1 << 0) | (1 << 2) | (1 << 4);
+constexpr uint8_t kCentre = 12;  // local id of a loop's centre vertex (§11.3)
+
+// §11.3 ear clipping: repeatedly cut off the first ear (L[i-1], L[i], L[i+1])
+// whose new edge L[i-1]-L[i+1] passes through the cell's interior (its two
+// cube edges share no face); failing that, the first whose new edge lies only
+// on the cell's +x/+y/+z faces. The neighbour across such a face sees it as
+// a -face and never puts an edge there, so no edge is shared by more than two
+// triangles. On a convex loop this is the fan from L0. When no ear qualifies,
+// the loop is instead a fan around its centre vertex: returns false.
+bool triangulate_loop(const int* loop_in, int n, std::vector<std::array<uint8_t, 3>>* out) {
+  int loop[12];
+  std::copy(loop_in, loop_in + n, loop);
+  std::vector<std::array<uint8_t, 3>> tri;
+  while (n > 3) {
+    int pick = -1;
+    for (int pass = 0; pass < 2 && pick < 0; ++pass)
+      for (int i = 0; i < n && pick < 0; ++i) {
+        int shared = edge_faces(loop[(i + n - 1) % n]) & edge_faces(loop[(i + 1) % n]);
+        if (pass == 0 ? shared == 0 : (shared & kMinusFaces) == 0) pick = i;
+      }
+    if (pick < 0) return false;
+    tri.push_back({uint8_t(loop[(pick + n - 1) % n]), uint8_t(loop[pick]), uint8_t(loop[(pick + 1) % n])});
+    for (int k = pick; k + 1 < n; ++k) loop[k] = loop[k + 1];
+    --n;
+  }
+  tri.push_back({uint8_t(loop[0]), uint8_t(loop[1]), uint8_t(loop[2])});
+  out->insert(out->end(), tri.begin(), tri.end());
+  return true;
+}
+
+// The construction of §11.2-§11.3 for one cell. `connected` has one entry per
+// ambiguous face, in face order.
+void build_cell(int cfg, const bool* connected, std::vector<std::array<uint8_t, 3>>* out, std::vector<uint8_t>* centre_loop) {
+  auto in = [&](int n) { return (cfg >> n) & 1; };
+  int next[12];
+  std::fill(next, next + 12, -1);
+  int amb = 0;
+  for (int f = 0; f < 6; ++f) {
+    const int* c = kFace[f];
+    int E[4], ncross = 0;
+    for (int r = 0; r < 4; ++r) {
+      E[r] = local_edge(c[r], c[(r + 1) & 3]);
+      ncross += in(c[r]) != in(c[(r + 1) & 3]);
+    }
+    if (ncross == 2) {
+      int entry = -1, exit = -1;
+      for (int r = 0; r < 4; ++r) {
+        if (!in(c[r]) && in(c[(r + 1) & 3])) entry = E[r];
+        if (in(c[r]) && !in(c[(r + 1) & 3])) exit = E[r];
+      }
+      next[entry] = exit;
+    } else if (ncross == 4) {
+      bool conn = connected[amb++];
+      for (int r = 0; r < 4; ++r) {
+        int prev = E[(r + 3) & 3];
+        if (conn && !in(c[r])) next[E[r]] = prev;   // cut off outside corner c_r
+        if (!conn && in(c[r])) next[prev] = E[r];   // cut off inside corner c_r
+      }
+    }
+  }
+  bool seen[12] = {};
+  for (int e = 0; e < 12; ++e) {
+    if (next[e] < 0 || seen[e]) continue;
+    int loop[12], n = 0;
+    for (int x = e; !seen[x]; x = next[x]) {
+      seen[x] = true;
+      loop[n++] = x;
+    }
+    if (triangulate_loop(loop, n, out)) continue;
+    if (!centre_loop->empty()) throw std::logic_error("two centre loops in one cell");
+    for (int i = 0; i < n; ++i) {
+      centre_loop->push_back(uint8_t(loop[i]));
+      out->push_back({kCentre, uint8_t(loop[i]), uint8_t(loop[(i + 1) % n])});
+    }
+  }
+}
+
+const Tables& tables() {
+  static Tables t;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int cfg = 0; cfg < 256; ++cfg) {
+      CaseTable& ct = t.cases[cfg];
+      for (int e = 0; e < 12; ++e) {
+        // corners of local edge e
+        int c1, c2;
+        if (e < 4) { c1 = ((e & 1) << 1) | ((e >> 1) << 2); c2 = c1 | 1; }
+        else if (e < 8) { int x = e - 4; c1 = (x & 1) | ((x >> 1) << 2); c2 = c1 | 2; }
+        else { int x = e - 8; c1 = (x & 1) | ((x >> 1) << 1); c2 = c1 | 4; }
+        if (((cfg >> c1) & 1) != ((cfg >> c2) & 1)) ct.crossed |= uint16_t(1 << e);
+      }
+      for (int f = 0; f < 6; ++f) {
+        const int* c = kFace[f];
+        int ncross = 0;
+        for (int r = 0; r < 4; ++r) ncross += ((cfg >> c[r]) & 1) != ((cfg >> c[(r + 1) & 3]) & 1);
+        if (ncross != 4) continue;
+        int u[4];
+        face_u_edges(f, u);
+        bool first_in = (cfg >> u[1]) & 1;
+        ct.e_in[ct.namb] = uint8_t(first_in ? u[0] : u[2]);
+        ct.e_out[ct.namb] = uint8_t(first_in ? u[2] : u[0]);
+        ++ct.namb;
+      }
+      for (int combo = 0; combo < (1 << ct.namb); ++combo) {
+        bool conn[6];
+        for (int a = 0; a < ct.namb; ++a) conn[a] = (combo >> a) & 1;
+        ct.offset[combo] = uint32_t(t.tris.size());
+        std::vector<uint8_t> centre;
+        build_cell(cfg, conn, &t.tris, &centre);
+        ct.ntri[combo] = uint8_t(t.tris.size() - ct.offset[combo]);
+        ct.centre_offset[combo] = uint32_t(t.centre.size());
+        ct.centre_n[combo] = uint8_t(centre.size());
+        t.centre.insert(t.centre.end(), centre.begin(), centre.end());
+      }
+    }
+  });
+  return t;
+}
+
+inline uint64_t prefix_xor(uint64_t x) {
+  x ^= x << 1;
+  x ^= x << 2;
+  x ^= x << 4;
+  x ^= x << 8;
+  x ^= x << 16;
+  x ^= x << 32;
+  return x;
+}
+
+struct Slice {
+  std::vector<uint64_t> X, Y, Z, S;  // ny rows of W words
+  std::vector<uint32_t> vbase;       // first vertex of each point (valid where it has a crossing)
+  std::vector<uint8_t> sym;
+};
+
+}  // namespace
+
+PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_inside, int tbits, bool count_only,
+                            const std::string& name) {
+  const Tables& tab = tables();
+  const uint32_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
+  const size_t W = (nx + 63) / 64;
+  const size_t P = list.points.size();
+  PolygonizeResult res;
+
+  // Vertex numbering (§10.3) and, unless counting, positions (§11.4).
+  std::vector<uint32_t> first(P);
+  {
+    uint64_t v = 0;
+    for (size_t p = 0; p < P; ++p) {
+      first[p] = uint32_t(v);
+      v += __builtin_popcount(list.symbols[p]);
+    }
+  }
+  const bool flip = grid.affine.determinant() < 0;  // §11.5
+  const double tscale = 1.0 / double(uint32_t(1) << tbits);
+  auto& pos = res.mesh.positions;
+  const auto& M = grid.affine.m;
+  auto to_world = [&](const double* x) {  // §11.4 evaluation order, each step rounded, no FMA
+    for (int r = 0; r < 3; ++r) {
+      double w = M[r][0] * x[0];
+      w = w + M[r][1] * x[1];
+      w = w + M[r][2] * x[2];
+      w = w + M[r][3];
+      pos.push_back(float(w));
+    }
+  };
+  if (!count_only) {
+    pos.reserve(list.tcodes.size() * 3 + 64);
+    size_t n = 0;
+    for (size_t p = 0; p < P; ++p)
+      for (int a = 0; a < 3; ++a) {
+        if (!(list.symbols[p] & (1 << a))) continue;
+        double x[3] = {double(list.points[p][0]), double(list.points[p][1]), double(list.points[p][2])};
+        x[a] += (double(list.tcodes[n]) + 0.5) * tscale;  // t^ = (q + 1/2) / 2^m, exact
+        to_world(x);
+        ++n;
+      }
+  }
+
+  // Bucket points by slice.
+  std::vector<uint32_t> start(size_t(nz) + 1, 0), order(P);
+  for (size_t p = 0; p < P; ++p) ++start[list.points[p][2] + 1];
+  for (uint32_t k = 0; k < nz; ++k) start[k + 1] += start[k];
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t p = 0; p < P; ++p) order[fill[list.points[p][2]]++] = uint32_t(p);
+  }
+
+  Slice sl[2];
+  for (Slice& s : sl) {
+    s.X.assign(ny * W, 0);
+    s.Y.assign(ny * W, 0);
+    s.Z.assign(ny * W, 0);
+    s.S.assign(ny * W, 0);
+    s.vbase.assign(size_t(nx) * ny, 0);
+    s.sym.assign(size_t(nx) * ny, 0);
+  }
+  const uint64_t last_mask = (nx % 64) ? ((uint64_t(1) << (nx % 64)) - 1) : ~uint64_t(0);
+  const uint64_t last_cell_mask = ((nx - 1) % 64) ? ((uint64_t(1) << ((nx - 1) % 64)) - 1) : ~uint64_t(0);
+  const size_t Wc = (size_t(nx - 1) + 63) / 64;  // words holding cells i < nx-1
+
+  auto inconsistent = [&](char axis, uint32_t j, uint32_t k, uint64_t diff, size_t w) {
+    uint32_t i = uint32_t(w * 64 + __builtin_ctzll(diff));
+    throw Error(ErrorCode::EdgeSetInconsistent,
+                name + ": crossed-edge set is inconsistent at the " + std::string(1, axis) + "-edge of grid point (" +
+                    std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(k) +
+                    "): some unit square around it has an odd number of crossed edges, so no sign field produces "
+                    "the edge set (§10.4)");
+  };
+
+  auto& tris = res.mesh.triangles;
+  if (!count_only) tris.reserve(size_t(list.tcodes.size()) * 6);
+
+  for (uint32_t k = 0; k < nz; ++k) {
+    Slice& cur = sl[k & 1];
+    Slice& prev = sl[(k + 1) & 1];
+    // Load slice k.
+    std::fill(cur.X.begin(), cur.X.end(), 0);
+    std::fill(cur.Y.begin(), cur.Y.end(), 0);
+    std::fill(cur.Z.begin(), cur.Z.end(), 0);
+    for (uint32_t o = start[k]; o < start[k + 1]; ++o) {
+      uint32_t p = order[o];
+      uint32_t i = list.points[p][0], j = list.points[p][1];
+      uint8_t s = list.symbols[p];
+      size_t w = j * W + i / 64;
+      uint64_t bit = uint64_t(1) << (i % 64);
+      if (s & 1) cur.X[w] |= bit;
+      if (s & 2) cur.Y[w] |= bit;
+      if (s & 4) cur.Z[w] |= bit;
+      cur.vbase[size_t(j) * nx + i] = first[p];
+      cur.sym[size_t(j) * nx + i] = s;
+    }
+    // §10.4 signs of slice k: column 0 from below (or from the origin), rows from the x-edges.
+    for (uint32_t j = 0; j < ny; ++j) {
+      uint64_t seed;
+      if (k == 0)
+        seed = j == 0 ? (origin_inside ? 1 : 0) : ((cur.S[(j - 1) * W] ^ cur.Y[(j - 1) * W]) & 1);
+      else
+        seed = (prev.S[j * W] ^ prev.Z[j * W]) & 1;
+      uint64_t carry = seed;
+      for (size_t w = 0; w < W; ++w) {
+        uint64_t x = cur.X[j * W + w];
+        uint64_t s = (prefix_xor(x) << 1) ^ (carry ? ~uint64_t(0) : 0);
+        if (w + 1 == W) s &= last_mask;
+        cur.S[j * W + w] = s;
+        carry ^= uint64_t(__builtin_popcountll(x) & 1);
+      }
+    }
+    // Check every y-edge of the slice and every z-edge from the slice below.
+    for (uint32_t j = 0; j + 1 < ny; ++j)
+      for (size_t w = 0; w < W; ++w) {
+        uint64_t d = cur.Y[j * W + w] ^ cur.S[j * W + w] ^ cur.S[(j + 1) * W + w];
+        if (d) inconsistent('y', j, k, d, w);
+      }
+    if (k > 0)
+      for (uint32_t j = 0; j < ny; ++j)
+        for (size_t w = 0; w < W; ++w) {
+          uint64_t d = prev.Z[j * W + w] ^ prev.S[j * W + w] ^ cur.S[j * W + w];
+          if (d) inconsistent('z', j, k - 1, d, w);
+        }
+    if (k == 0) continue;
+
+    // §11.1 cells of layer k-1 (between slices k-1 = prev and k = cur), j then i.
+    const uint32_t kc = k - 1;
+    for (uint32_t j = 0; j + 1 < ny; ++j) {
+      const uint64_t* A = &prev.S[j * W];
+      const uint64_t* B = &prev.S[(j + 1) * W];
+      const uint64_t* C = &cur.S[j * W];
+      const uint64_t* D = &cur.S[(j + 1) * W];
+      for (size_t w = 0; w < Wc; ++w) {
+        auto sh = [&](const uint64_t* R) { return (R[w] >> 1) | (w + 1 < W ? R[w + 1] << 63 : 0); };
+        uint64_t a0 = A[w], a1 = sh(A), b0 = B[w], b1 = sh(B), c0 = C[w], c1 = sh(C), d0 = D[w], d1 = sh(D);
+        uint64_t any = a0 | a1 | b0 | b1 | c0 | c1 | d0 | d1;
+        uint64_t all = a0 & a1 & b0 & b1 & c0 & c1 & d0 & d1;
+        uint64_t active = any & ~all;
+        if (w + 1 == Wc) active &= last_cell_mask;
+        while (active) {
+          int bitpos = __builtin_ctzll(active);
+          active &= active - 1;
+          const uint32_t i = uint32_t(w * 64 + bitpos);
+          const int cfg = int((a0 >> bitpos) & 1) | int((a1 >> bitpos) & 1) << 1 | int((b0 >> bitpos) & 1) << 2 |
+                          int((b1 >> bitpos) & 1) << 3 | int((c0 >> bitpos) & 1) << 4 | int((c1 >> bitpos) & 1) << 5 |
+                          int((d0 >> bitpos) & 1) << 6 | int((d1 >> bitpos) & 1) << 7;
+          const CaseTable& ct = tab.cases[cfg];
+          // Global vertex of each crossed local edge (§11.1 numbering).
+          uint32_t vid[13];
+          for (uint16_t m = ct.crossed; m; m &= uint16_t(m - 1)) {
+            int e = __builtin_ctz(m);
+            uint32_t pi = i, pj = j;
+            const Slice* s;
+            int axis;
+            if (e < 4) { pj += e & 1; s = (e >> 1) ? &cur : &prev; axis = 0; }
+            else if (e < 8) { pi += (e - 4) & 1; s = ((e - 4) >> 1) ? &cur : &prev; axis = 1; }
+            else { pi += (e - 8) & 1; pj += (e - 8) >> 1; s = &prev; axis = 2; }
+            size_t at = size_t(pj) * nx + pi;
+            vid[e] = s->vbase[at] + uint32_t(__builtin_popcount(s->sym[at] & ((1u << axis) - 1)));
+          }
+          int combo = 0;
+          for (int a = 0; a < ct.namb; ++a)  // §11.2 asymptotic decider on q, tie -> connected
+            if (list.tcodes[vid[ct.e_in[a]]] >= list.tcodes[vid[ct.e_out[a]]]) combo |= 1 << a;
+          const int nt = ct.ntri[combo];
+          res.triangles += uint64_t(nt);
+          if (const int cn = ct.centre_n[combo]) {  // §11.3 centre vertex, numbered after all edge vertices
+            vid[kCentre] = uint32_t(list.tcodes.size() + res.extra_vertices++);
+            if (!count_only) {
+              const uint8_t* L = &tab.centre[ct.centre_offset[combo]];
+              double sum[3] = {0, 0, 0};
+              for (int q = 0; q < cn; ++q) {
+                int e = L[q];
+                double x[3] = {double(i), double(j), double(kc)};
+                int axis = e < 4 ? 0 : e < 8 ? 1 : 2;
+                int bits = e < 4 ? e : e < 8 ? e - 4 : e - 8;
+                int other[2] = {axis == 0 ? 1 : 0, axis == 2 ? 1 : 2};
+                x[other[0]] += bits & 1;
+                x[other[1]] += bits >> 1;
+                x[axis] += (double(list.tcodes[vid[e]]) + 0.5) * tscale;
+                for (int r = 0; r < 3; ++r) sum[r] = sum[r] + x[r];
+              }
+              for (int r = 0; r < 3; ++r) sum[r] = sum[r] / double(cn);
+              to_world(sum);
+            }
+          }
+          if (count_only) continue;
+          const auto* t = &tab.tris[ct.offset[combo]];
+          for (int q = 0; q < nt; ++q) {
+            tris.push_back(vid[t[q][0]]);
+            tris.push_back(vid[t[q][flip ? 2 : 1]]);
+            tris.push_back(vid[t[q][flip ? 1 : 2]]);
+          }
+        }
+      }
+    }
+  }
+  return res;
+}
+
+}  // namespace isc::detail

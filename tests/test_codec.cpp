@@ -1,0 +1,252 @@
+// Encoder/decoder behaviour: round trips, the quantization bound, closed,
+// manifold and oriented meshes over every cube configuration, sign recovery,
+// and rejection of edge sets that no sign field produces.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "codec/codelist.h"
+#include "mesh_checks.h"
+
+namespace isc {
+namespace {
+
+using test::check_closed;
+using test::check_topology;
+using test::make_volume;
+using test::signed_volume;
+
+Volume sphere(uint32_t n, double r) {
+  double c = (n - 1) / 2.0;
+  return make_volume<uint8_t>(n, n, n, VoxelType::U8, [&](uint32_t i, uint32_t j, uint32_t k) {
+    double d = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+    return std::clamp(128.0 + 40.0 * (r - d), 0.0, 255.0);
+  });
+}
+
+EncodeOptions opts(std::vector<double> iso, int tbits = 8, bool close = false) {
+  EncodeOptions o;
+  o.isovalues = std::move(iso);
+  o.tbits = tbits;
+  o.close = close;
+  return o;
+}
+
+// Exact crossing point (index space) of every crossed edge, in vertex order.
+std::vector<std::array<double, 3>> exact_crossings(const Volume& vol, const File& f, size_t s) {
+  detail::CodeList list = detail::decode_code_list(f.grid, f.surfaces[s], "test");
+  std::vector<std::array<double, 3>> out;
+  const double c = f.surfaces[s].isovalue;
+  auto at = [&](uint32_t i, uint32_t j, uint32_t k) {
+    return vol.value((size_t(k) * vol.dims[1] + j) * vol.dims[0] + i);
+  };
+  for (size_t p = 0; p < list.points.size(); ++p)
+    for (int a = 0; a < 3; ++a) {
+      if (!(list.symbols[p] & (1 << a))) continue;
+      auto q = list.points[p];
+      double vp = at(q[0], q[1], q[2]);
+      auto r = q;
+      r[a] += 1;
+      double vq = at(r[0], r[1], r[2]);
+      std::array<double, 3> x{double(q[0]), double(q[1]), double(q[2])};
+      x[a] += (c - vp) / (vq - vp);
+      out.push_back(x);
+    }
+  return out;
+}
+
+TEST(Codec, SphereIsClosedOrientedAndWithinQuantizationBound) {
+  Volume vol = sphere(24, 8.3);
+  for (int m : {1, 4, 8, 12, 16}) {
+    File f = encode(vol, opts({128.0}, m));
+    ASSERT_EQ(f.surfaces.size(), 1u);
+    Mesh mesh = decode(f, 0);
+    EXPECT_EQ(mesh.vertex_count(), f.surfaces[0].edge_count) << "one vertex per crossed edge";
+    EXPECT_EQ(mesh.triangle_count(), f.surfaces[0].triangle_count);
+    auto rep = check_closed(mesh);
+    EXPECT_EQ(rep.problem, "") << "m=" << m;
+    EXPECT_EQ(rep.components, 1u);
+    EXPECT_EQ(rep.euler, 2) << "a sphere has genus 0";
+    double vol_expected = 4.0 / 3.0 * M_PI * 8.3 * 8.3 * 8.3;
+    EXPECT_NEAR(signed_volume(mesh), vol_expected, 0.05 * vol_expected) << "outward normals, m=" << m;
+    auto exact = exact_crossings(vol, f, 0);
+    ASSERT_EQ(exact.size(), mesh.vertex_count());
+    double bound = std::ldexp(1.0, -(m + 1)) + 1e-5;  // 1e-5: float32 rounding at coordinates < 32
+    for (size_t v = 0; v < exact.size(); ++v)
+      for (int a = 0; a < 3; ++a) ASSERT_LE(std::abs(mesh.positions[3 * v + a] - exact[v][a]), bound) << "vertex " << v;
+  }
+}
+
+TEST(Codec, ContainerRoundTripIsByteIdentical) {
+  Volume vol = sphere(17, 5.0);
+  EncodeOptions o = opts({100.0, 128.0, 150.0}, 6);
+  o.metadata = {{"source", "sphere"}, {"units", "mm"}};
+  File f = encode(vol, o);
+  std::vector<uint8_t> bytes = write_buffer(f);
+  File g = read_buffer(bytes.data(), bytes.size(), "mem");
+  EXPECT_EQ(write_buffer(g), bytes);
+  ASSERT_EQ(g.surfaces.size(), 3u);
+  EXPECT_EQ(g.metadata, o.metadata);
+  for (size_t s = 0; s < 3; ++s) {
+    Mesh a = decode(f, s), b = decode(g, s);
+    EXPECT_EQ(a.positions, b.positions);
+    EXPECT_EQ(a.triangles, b.triangles);
+  }
+}
+
+TEST(Codec, EncodingIsDeterministic) {
+  Volume vol = sphere(20, 6.5);
+  EXPECT_EQ(write_buffer(encode(vol, opts({128.0}))), write_buffer(encode(vol, opts({128.0}))));
+}
+
+TEST(Codec, EmptySurface) {
+  Volume vol = sphere(8, 2.0);
+  File f = encode(vol, opts({1000.0}));
+  EXPECT_EQ(f.surfaces[0].point_count, 0u);
+  EXPECT_EQ(f.surfaces[0].stream[0].size(), 0u);
+  std::vector<uint8_t> bytes = write_buffer(f);
+  File g = read_buffer(bytes.data(), bytes.size());
+  Mesh m = decode(g, 0);
+  EXPECT_EQ(m.vertex_count(), 0u);
+  EXPECT_EQ(m.triangle_count(), 0u);
+}
+
+// Random volumes: signs drawn per grid point so that every one of the 256
+// cube configurations and both decisions on ambiguous faces occur.
+TEST(Codec, RandomVolumesAreClosedManifoldOriented) {
+  std::mt19937 rng(12345);
+  std::vector<int> seen(256, 0);
+  size_t centre_vertices = 0, volumes = 0;
+  for (int seed = 0; seed < 3000; ++seed) {
+    uint32_t nx = 2 + rng() % 5, ny = 2 + rng() % 5, nz = 2 + rng() % 5;
+    int m = 1 + int(rng() % 8);
+    std::uniform_int_distribution<int> val(0, 255);
+    Volume vol = make_volume<uint8_t>(nx, ny, nz, VoxelType::U8, [&](uint32_t, uint32_t, uint32_t) { return val(rng); });
+    const uint8_t* d = vol.data.data();
+    for (uint32_t k = 0; k + 1 < nz; ++k)
+      for (uint32_t j = 0; j + 1 < ny; ++j)
+        for (uint32_t i = 0; i + 1 < nx; ++i) {
+          int cfg = 0;
+          for (int n = 0; n < 8; ++n)
+            cfg |= (d[((k + (n >> 2 & 1)) * ny + j + (n >> 1 & 1)) * nx + i + (n & 1)] >= 128) << n;
+          seen[cfg]++;
+        }
+    for (bool close : {false, true}) {
+      File f = encode(vol, opts({128.0}, m, close));
+      std::vector<uint8_t> bytes = write_buffer(f);
+      File g = read_buffer(bytes.data(), bytes.size());
+      Mesh mesh = decode(g, 0);
+      // One vertex per crossed edge, plus a centre vertex for the rare loops of §11.3.
+      ASSERT_GE(mesh.vertex_count(), g.surfaces[0].edge_count);
+      centre_vertices += mesh.vertex_count() - g.surfaces[0].edge_count;
+      const uint32_t gx = g.grid.dims[0] - 1, gy = g.grid.dims[1] - 1, gz = g.grid.dims[2] - 1;
+      const double off = close ? -1.0 : 0.0;  // padded grid index = source index + 1
+      auto on_face = [&](uint32_t v, int axis, double lim) {
+        return std::abs(mesh.positions[3 * v + axis] - off - lim) < 1e-6 ||
+               std::abs(mesh.positions[3 * v + axis] - off) < 1e-6;
+      };
+      auto rep = check_topology(mesh, [&](uint32_t a, uint32_t b) {
+        if (close) return false;
+        return (on_face(a, 0, gx) && on_face(b, 0, gx)) || (on_face(a, 1, gy) && on_face(b, 1, gy)) ||
+               (on_face(a, 2, gz) && on_face(b, 2, gz));
+      });
+      ASSERT_EQ(rep.problem, "") << "seed " << seed << " close " << close << " dims " << nx << "x" << ny << "x" << nz;
+      if (close) {
+        EXPECT_EQ(rep.boundary_edges, 0u);
+        EXPECT_GT(signed_volume(mesh), 0.0) << "seed " << seed;
+      }
+      ++volumes;
+    }
+  }
+  for (int cfg = 0; cfg < 256; ++cfg) EXPECT_GT(seen[cfg], 0) << "configuration " << cfg << " never tested";
+  EXPECT_EQ(volumes, 6000u);
+  EXPECT_GT(centre_vertices, 0u) << "random volumes should reach the centre-vertex loops of §11.3";
+}
+
+TEST(Codec, SignRecoveryFlipsWithTheOrientationBit) {
+  Volume vol = sphere(20, 6.0);
+  File f = encode(vol, opts({128.0}, 8, true));
+  Mesh a = decode(f, 0);
+  f.surfaces[0].origin_inside = !f.surfaces[0].origin_inside;
+  // The flipped sign field is just as consistent; ties aside the surface is
+  // the same one with every triangle reversed, so its signed volume negates.
+  detail::CodeList list = detail::decode_code_list(f.grid, f.surfaces[0], "t");
+  auto r = detail::polygonize(f.grid, list, f.surfaces[0].origin_inside, 8, false, "t");
+  EXPECT_NEAR(signed_volume(r.mesh), -signed_volume(a), 1e-3 * std::abs(signed_volume(a)));
+  EXPECT_EQ(r.mesh.positions, a.positions);
+}
+
+TEST(Codec, RejectsEdgeSetNoSignFieldProduces) {
+  Volume vol = sphere(12, 3.7);
+  File f = encode(vol, opts({128.0}, 4));
+  detail::CodeList list = detail::decode_code_list(f.grid, f.surfaces[0], "t");
+  // Drop the first crossed edge: its unit squares now hold an odd number.
+  ASSERT_GT(list.symbols.size(), 0u);
+  uint8_t s = list.symbols[0];
+  int low = __builtin_ctz(s);
+  list.symbols[0] = uint8_t(s & ~(1 << low));
+  list.tcodes.erase(list.tcodes.begin());
+  if (list.symbols[0] == 0) {
+    list.symbols.erase(list.symbols.begin());
+    list.points.erase(list.points.begin());
+  }
+  f.surfaces[0] = detail::pack_surface(f.grid, list, 128.0, 4, f.surfaces[0].origin_inside, 9);
+  f.surfaces[0].triangle_count = 1;
+  try {
+    decode(f, 0);
+    FAIL() << "inconsistent edge set accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::EdgeSetInconsistent);
+    EXPECT_NE(std::string(e.what()).find("§10.4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Codec, NegativeDeterminantKeepsOutwardNormals) {
+  Volume vol = sphere(16, 5.0);
+  vol.affine = Affine::scale(-1.0, 2.0, 0.5);
+  File f = encode(vol, opts({128.0}, 8, true));
+  Mesh m = decode(f, 0);
+  EXPECT_GT(signed_volume(m), 0.0);
+  EXPECT_EQ(check_closed(m).problem, "");
+}
+
+TEST(Codec, AllVoxelTypesGiveTheSameSurface) {
+  auto f = [](uint32_t i, uint32_t j, uint32_t k) { return double((i * 7 + j * 13 + k * 5) % 23); };
+  Volume u8 = make_volume<uint8_t>(9, 8, 7, VoxelType::U8, f);
+  Mesh ref = decode(encode(u8, opts({11.0}, 8)), 0);
+  ASSERT_GT(ref.triangle_count(), 0u);
+  std::vector<Volume> vols = {make_volume<int8_t>(9, 8, 7, VoxelType::I8, f),
+                              make_volume<uint16_t>(9, 8, 7, VoxelType::U16, f),
+                              make_volume<int16_t>(9, 8, 7, VoxelType::I16, f),
+                              make_volume<uint32_t>(9, 8, 7, VoxelType::U32, f),
+                              make_volume<int32_t>(9, 8, 7, VoxelType::I32, f),
+                              make_volume<float>(9, 8, 7, VoxelType::F32, f),
+                              make_volume<double>(9, 8, 7, VoxelType::F64, f)};
+  for (const Volume& v : vols) {
+    File file = encode(v, opts({11.0}, 8));
+    EXPECT_EQ(file.grid.voxel_type, v.type);
+    Mesh m = decode(file, 0);
+    EXPECT_EQ(m.positions, ref.positions) << voxel_type_name(v.type);
+    EXPECT_EQ(m.triangles, ref.triangles) << voxel_type_name(v.type);
+  }
+}
+
+TEST(Codec, RejectsBadOptions) {
+  Volume vol = sphere(8, 2.0);
+  EXPECT_THROW(encode(vol, opts({})), Error);
+  EXPECT_THROW(encode(vol, opts({NAN})), Error);
+  EXPECT_THROW(encode(vol, opts({1.0}, 0)), Error);
+  EXPECT_THROW(encode(vol, opts({1.0}, 17)), Error);
+  EncodeOptions o = opts({1.0});
+  o.codec = Codec::Context;
+  try {
+    encode(vol, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::UnsupportedCodec);
+  }
+}
+
+}  // namespace
+}  // namespace isc
