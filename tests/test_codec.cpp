@@ -172,7 +172,7 @@ TEST(Codec, SignRecoveryFlipsWithTheOrientationBit) {
   // The flipped sign field is just as consistent; ties aside the surface is
   // the same one with every triangle reversed, so its signed volume negates.
   detail::CodeList list = detail::decode_code_list(f.grid, f.surfaces[0], "t");
-  auto r = detail::polygonize(f.grid, list, f.surfaces[0].origin_inside, 8, false, "t");
+  auto r = detail::polygonize(f.grid, list, f.surfaces[0].origin_inside, 8, false, f.surfaces[0].triangle_count, "t");
   EXPECT_NEAR(signed_volume(r.mesh), -signed_volume(a), 1e-3 * std::abs(signed_volume(a)));
   EXPECT_EQ(r.mesh.positions, a.positions);
 }

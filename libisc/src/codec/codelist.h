@@ -29,7 +29,7 @@ std::vector<std::array<uint32_t, 3>> octree_decode(const std::array<uint32_t, 3>
                                                    uint32_t point_count, const std::string& name);
 
 // §6.1 codec 1.
-std::vector<uint8_t> deflate_stream(const std::vector<uint8_t>& raw, int level);
+std::vector<uint8_t> deflate_stream(const std::vector<uint8_t>& raw, int level, bool filtered);
 std::vector<uint8_t> inflate_stream(const std::vector<uint8_t>& comp, uint32_t raw_size, const std::string& what);
 
 // The surface of a code list: streams compressed, triangle_count left 0.
@@ -39,14 +39,16 @@ Surface pack_surface(const Grid& grid, const CodeList& list, double isovalue, in
 CodeList decode_code_list(const Grid& grid, const Surface& surface, const std::string& name);
 
 // §10.4 + §11: signs and the canonical mesh. With `count_only`, only counts
-// triangles (positions and triangles stay empty). Throws EdgeSetInconsistent.
+// triangles (positions and triangles stay empty). Otherwise at most
+// `expected_triangles` are produced (TriangleCount beyond). Throws
+// EdgeSetInconsistent.
 struct PolygonizeResult {
   Mesh mesh;
   uint64_t triangles = 0;
   uint64_t extra_vertices = 0;  // §11.3 loop centre vertices, numbered after the E edge vertices
 };
 PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_inside, int tbits, bool count_only,
-                            const std::string& name);
+                            uint64_t expected_triangles, const std::string& name);
 
 }  // namespace isc::detail
 

@@ -29,7 +29,7 @@ CodeList decode_code_list(const Grid& grid, const Surface& s, const std::string&
                     name + ": symbol " + std::to_string(p) + " at grid point (" + std::to_string(pt[0]) + "," +
                         std::to_string(pt[1]) + "," + std::to_string(pt[2]) + ") names its +" + "xyz"[a] +
                         " edge, which leaves the grid (§10.2)");
-    edges += __builtin_popcount(sym);
+    edges += (sym & 1) + ((sym >> 1) & 1) + (sym >> 2);
   }
   if (edges != s.edge_count)
     throw Error(ErrorCode::SurfaceCounts, name + ": symbols name " + std::to_string(edges) + " crossed edges, edge_count says " +
@@ -56,7 +56,7 @@ Mesh decode(const File& file, size_t index) {
   const Surface& s = file.surfaces[index];
   std::string name = (file.name.empty() ? std::string("<memory>") : file.name) + ": surface " + std::to_string(index);
   detail::CodeList list = detail::decode_code_list(file.grid, s, name);
-  detail::PolygonizeResult r = detail::polygonize(file.grid, list, s.origin_inside, s.tbits, false, name);
+  detail::PolygonizeResult r = detail::polygonize(file.grid, list, s.origin_inside, s.tbits, false, s.triangle_count, name);
   if (r.triangles != s.triangle_count)
     throw Error(ErrorCode::TriangleCount, name + ": polygonization yields " + std::to_string(r.triangles) +
                                               " triangles, triangle_count says " + std::to_string(s.triangle_count) + " (§11)");

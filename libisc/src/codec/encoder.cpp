@@ -13,13 +13,28 @@ namespace isc {
 namespace detail {
 namespace {
 
-uint64_t morton(uint32_t i, uint32_t j, uint32_t k) {
-  uint64_t key = 0;
-  for (int b = 0; b < 16; ++b)
-    key |= (uint64_t((i >> b) & 1) << (3 * b)) | (uint64_t((j >> b) & 1) << (3 * b + 1)) |
-           (uint64_t((k >> b) & 1) << (3 * b + 2));
-  return key;
+// Spreads the 16 low bits of v to every third bit.
+uint64_t spread3(uint64_t v) {
+  v &= 0xFFFF;
+  v = (v | (v << 16)) & 0x0000FF0000FFull;
+  v = (v | (v << 8)) & 0x00F00F00F00Full;
+  v = (v | (v << 4)) & 0x0C30C30C30C3ull;
+  v = (v | (v << 2)) & 0x249249249249ull;
+  return v;
 }
+
+// Inverse of spread3.
+uint32_t compact3(uint64_t v) {
+  v &= 0x249249249249ull;
+  v = (v | (v >> 2)) & 0x0C30C30C30C3ull;
+  v = (v | (v >> 4)) & 0x00F00F00F00Full;
+  v = (v | (v >> 8)) & 0x0000FF0000FFull;
+  v = (v | (v >> 16)) & 0xFFFFull;
+  return uint32_t(v);
+}
+
+// §10.1: octree preorder is Morton order with x in the lowest bit.
+uint64_t morton(uint32_t i, uint32_t j, uint32_t k) { return spread3(i) | (spread3(j) << 1) | (spread3(k) << 2); }
 
 struct Entry {
   uint64_t key;
@@ -38,51 +53,53 @@ uint16_t quantize(double t, int m, bool lower_end_inside) {
   return uint16_t(q);
 }
 
+// Coded slice K as doubles; padding points (--close, §8.3) are NaN, which is
+// outside for every isovalue and makes t NaN (quantized at the inside end).
+template <class T>
+void load_slice(const Volume& vol, int64_t K, int64_t o, int64_t gx, int64_t gy, std::vector<double>* out) {
+  const T* v = reinterpret_cast<const T*>(vol.data.data());
+  const int64_t sx = vol.dims[0], sy = vol.dims[1], sz = vol.dims[2];
+  out->assign(size_t(gx * gy), std::nan(""));
+  const int64_t k = K - o;
+  if (k < 0 || k >= sz) return;
+  for (int64_t j = 0; j < sy; ++j) {
+    const T* row = v + (k * sy + j) * sx;
+    double* dst = out->data() + (j + o) * gx + o;
+    for (int64_t i = 0; i < sx; ++i) dst[i] = double(row[i]);
+  }
+}
+
 template <class T>
 void scan(const Volume& vol, double c, int m, bool close, std::vector<Entry>* entries, std::vector<uint16_t>* tcodes,
           bool* origin_inside) {
-  const T* v = reinterpret_cast<const T*>(vol.data.data());
-  const int64_t sx = vol.dims[0], sy = vol.dims[1], sz = vol.dims[2];
   const int64_t o = close ? 1 : 0;
-  const int64_t gx = sx + 2 * o, gy = sy + 2 * o, gz = sz + 2 * o;
-  // Source value at coded point (I, J, K); `in` false outside the source.
-  auto at = [&](int64_t I, int64_t J, int64_t K, bool* in) -> double {
-    int64_t i = I - o, j = J - o, k = K - o;
-    if (i < 0 || j < 0 || k < 0 || i >= sx || j >= sy || k >= sz) {
-      *in = false;
-      return std::nan("");
-    }
-    double x = double(v[(k * sy + j) * sx + i]);
-    *in = x >= c;  // §8.1 inside iff v >= c (NaN is outside)
-    return x;
-  };
-  bool in0;
-  at(0, 0, 0, &in0);
-  *origin_inside = in0;
-  for (int64_t K = 0; K < gz; ++K)
-    for (int64_t J = 0; J < gy; ++J)
+  const int64_t gx = vol.dims[0] + 2 * o, gy = vol.dims[1] + 2 * o, gz = vol.dims[2] + 2 * o;
+  std::vector<double> cur, nxt;
+  load_slice<T>(vol, 0, o, gx, gy, &cur);
+  *origin_inside = cur[0] >= c;  // §8.1 inside iff v >= c (NaN is outside)
+  for (int64_t K = 0; K < gz; ++K) {
+    const bool has_z = K + 1 < gz;
+    if (has_z) load_slice<T>(vol, K + 1, o, gx, gy, &nxt);
+    for (int64_t J = 0; J < gy; ++J) {
+      const double* r0 = cur.data() + J * gx;
+      const double* ry = J + 1 < gy ? r0 + gx : nullptr;
+      const double* rz = has_z ? nxt.data() + J * gx : nullptr;
       for (int64_t I = 0; I < gx; ++I) {
-        bool ip;
-        double vp = at(I, J, K, &ip);
+        const double vp = r0[I];
+        const bool ip = vp >= c;
+        double vq[3] = {0, 0, 0};
         uint8_t sym = 0;
-        uint16_t q[3];
-        const int64_t nb[3][3] = {{I + 1, J, K}, {I, J + 1, K}, {I, J, K + 1}};
-        const bool room[3] = {I + 1 < gx, J + 1 < gy, K + 1 < gz};
-        for (int a = 0; a < 3; ++a) {
-          if (!room[a]) continue;
-          bool iq;
-          double vq = at(nb[a][0], nb[a][1], nb[a][2], &iq);
-          if (ip == iq) continue;
-          sym |= uint8_t(1 << a);
-          double t = (c - vp) / (vq - vp);  // NaN when an end is padding or NaN
-          q[a] = quantize(t, m, ip);
-        }
+        if (I + 1 < gx && ((vq[0] = r0[I + 1]) >= c) != ip) sym |= 1;
+        if (ry && ((vq[1] = ry[I]) >= c) != ip) sym |= 2;
+        if (rz && ((vq[2] = rz[I]) >= c) != ip) sym |= 4;
         if (!sym) continue;
-        Entry e{morton(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym};
+        entries->push_back(Entry{morton(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym});
         for (int a = 0; a < 3; ++a)
-          if (sym & (1 << a)) tcodes->push_back(q[a]);
-        entries->push_back(e);
+          if (sym & (1 << a)) tcodes->push_back(quantize((c - vp) / (vq[a] - vp), m, ip));  // §8.2
       }
+    }
+    std::swap(cur, nxt);
+  }
 }
 
 void scan_any(const Volume& vol, double c, int m, bool close, std::vector<Entry>* e, std::vector<uint16_t>* t, bool* oi) {
@@ -127,7 +144,7 @@ Surface pack_surface(const Grid& grid, const CodeList& list, double c, int tbits
   }
   for (int k = 0; k < 3; ++k) {
     s.raw_size[k] = uint32_t(raw[k].size());
-    s.stream[k] = deflate_stream(raw[k], level);
+    s.stream[k] = deflate_stream(raw[k], level, /*filtered=*/k > 0);
   }
   return s;
 }
@@ -145,12 +162,9 @@ Surface encode_surface(const Volume& vol, const Grid& grid, double c, const Enco
   list.symbols.reserve(entries.size());
   list.tcodes.reserve(tscan.size());
   for (const Entry& e : entries) {
-    uint32_t p[3] = {0, 0, 0};
-    for (int b = 0; b < 16; ++b)
-      for (int a = 0; a < 3; ++a) p[a] |= uint32_t((e.key >> (3 * b + a)) & 1) << b;
-    list.points.push_back({p[0], p[1], p[2]});
+    list.points.push_back({compact3(e.key), compact3(e.key >> 1), compact3(e.key >> 2)});
     list.symbols.push_back(e.symbol);
-    int n = __builtin_popcount(e.symbol);
+    int n = (e.symbol & 1) + ((e.symbol >> 1) & 1) + (e.symbol >> 2);
     for (int k = 0; k < n; ++k) list.tcodes.push_back(tscan[e.first_t + k]);
   }
   entries.clear();
@@ -159,7 +173,7 @@ Surface encode_surface(const Volume& vol, const Grid& grid, double c, const Enco
   tscan.shrink_to_fit();
 
   Surface s = pack_surface(grid, list, c, opt.tbits, origin_inside, opt.deflate_level);
-  PolygonizeResult pr = polygonize(grid, list, origin_inside, opt.tbits, /*count_only=*/true, "encoder");
+  PolygonizeResult pr = polygonize(grid, list, origin_inside, opt.tbits, /*count_only=*/true, 0, "encoder");
   if (pr.triangles > 4ull * s.edge_count)
     throw Error(ErrorCode::TriangleCount, "encoder produced more triangles than §6 allows");
   s.triangle_count = uint32_t(pr.triangles);

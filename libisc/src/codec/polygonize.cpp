@@ -183,6 +183,9 @@ const Tables& tables() {
   return t;
 }
 
+// Bits set in a 3-bit symbol (no popcount instruction is assumed).
+constexpr uint8_t kBits3[8] = {0, 1, 1, 2, 1, 2, 2, 3};
+
 inline uint64_t prefix_xor(uint64_t x) {
   x ^= x << 1;
   x ^= x << 2;
@@ -202,7 +205,7 @@ struct Slice {
 }  // namespace
 
 PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_inside, int tbits, bool count_only,
-                            const std::string& name) {
+                            uint64_t expected_triangles, const std::string& name) {
   const Tables& tab = tables();
   const uint32_t nx = grid.dims[0], ny = grid.dims[1], nz = grid.dims[2];
   const size_t W = (nx + 63) / 64;
@@ -215,7 +218,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
     uint64_t v = 0;
     for (size_t p = 0; p < P; ++p) {
       first[p] = uint32_t(v);
-      v += __builtin_popcount(list.symbols[p]);
+      v += kBits3[list.symbols[p] & 7];
     }
   }
   const bool flip = grid.affine.determinant() < 0;  // §11.5
@@ -275,8 +278,12 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
                     "the edge set (§10.4)");
   };
 
+  // Triangles go through a raw cursor into a buffer sized from the header's
+  // count (§6: T <= 4E); vector::push_back costs three times as much here.
   auto& tris = res.mesh.triangles;
-  if (!count_only) tris.reserve(size_t(list.tcodes.size()) * 6);
+  if (!count_only) tris.resize(size_t(expected_triangles) * 3);
+  uint32_t* tri_out = tris.data();
+  uint32_t* const tri_end = tris.data() + tris.size();
 
   for (uint32_t k = 0; k < nz; ++k) {
     Slice& cur = sl[k & 1];
@@ -306,11 +313,11 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
         seed = (prev.S[j * W] ^ prev.Z[j * W]) & 1;
       uint64_t carry = seed;
       for (size_t w = 0; w < W; ++w) {
-        uint64_t x = cur.X[j * W + w];
-        uint64_t s = (prefix_xor(x) << 1) ^ (carry ? ~uint64_t(0) : 0);
+        uint64_t px = prefix_xor(cur.X[j * W + w]);  // bit i: parity of x-crossings 0..i
+        uint64_t s = (px << 1) ^ (carry ? ~uint64_t(0) : 0);
         if (w + 1 == W) s &= last_mask;
         cur.S[j * W + w] = s;
-        carry ^= uint64_t(__builtin_popcountll(x) & 1);
+        carry ^= px >> 63;
       }
     }
     // Check every y-edge of the slice and every z-edge from the slice below.
@@ -360,7 +367,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
             else if (e < 8) { pi += (e - 4) & 1; s = ((e - 4) >> 1) ? &cur : &prev; axis = 1; }
             else { pi += (e - 8) & 1; pj += (e - 8) >> 1; s = &prev; axis = 2; }
             size_t at = size_t(pj) * nx + pi;
-            vid[e] = s->vbase[at] + uint32_t(__builtin_popcount(s->sym[at] & ((1u << axis) - 1)));
+            vid[e] = s->vbase[at] + kBits3[s->sym[at] & ((1u << axis) - 1)];
           }
           int combo = 0;
           for (int a = 0; a < ct.namb; ++a)  // §11.2 asymptotic decider on q, tie -> connected
@@ -388,16 +395,22 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
             }
           }
           if (count_only) continue;
+          // More triangles than the header says: keep counting (and checking
+          // §10.4) without writing; the caller reports TriangleCount (§1.4 order).
+          if (tri_end - tri_out < 3 * nt) continue;
           const auto* t = &tab.tris[ct.offset[combo]];
+          const int b = flip ? 2 : 1, c = flip ? 1 : 2;
           for (int q = 0; q < nt; ++q) {
-            tris.push_back(vid[t[q][0]]);
-            tris.push_back(vid[t[q][flip ? 2 : 1]]);
-            tris.push_back(vid[t[q][flip ? 1 : 2]]);
+            tri_out[0] = vid[t[q][0]];
+            tri_out[1] = vid[t[q][b]];
+            tri_out[2] = vid[t[q][c]];
+            tri_out += 3;
           }
         }
       }
     }
   }
+  if (!count_only) tris.resize(size_t(tri_out - tris.data()));
   return res;
 }
 

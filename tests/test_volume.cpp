@@ -1,0 +1,1568 @@
+// Tests of the volume readers (libisc/src/volume): real files from
+// ../shared/data and the mricron-data package (skipped when absent),
+// synthetic files of every type, byte order and encoding written to a
+// temporary directory, and one test per reader error path.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "isc/error.h"
+#include "isc/volume.h"
+
+namespace {
+
+using isc::Affine;
+using isc::Endian;
+using isc::Error;
+using isc::ErrorCode;
+using isc::RawLayout;
+using isc::Volume;
+using isc::VolumeReadOptions;
+using isc::VoxelType;
+using Bytes = std::vector<uint8_t>;
+
+const std::string kShared = ISC_SHARED_DATA;
+const std::string kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
+
+bool exists(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+constexpr VoxelType kAllTypes[] = {VoxelType::U8,  VoxelType::I8,  VoxelType::U16, VoxelType::I16,
+                                   VoxelType::U32, VoxelType::I32, VoxelType::F32, VoxelType::F64};
+
+// ------------------------------------------------------------ helpers
+
+// Test pattern: value of voxel i for type t (exactly representable).
+double pattern(VoxelType t, size_t i) {
+  const double k = double((i * 37 + 11) % 251);
+  switch (t) {
+    case VoxelType::U8: return k;
+    case VoxelType::I8: return k - 125;
+    case VoxelType::U16: return k * 250 + 3;
+    case VoxelType::I16: return k * 250 - 31000;
+    case VoxelType::U32: return k * 17000000 + 7;
+    case VoxelType::I32: return k * 17000000 - 2100000000.0;
+    case VoxelType::F32: return k * 0.5 - 60.25;
+    case VoxelType::F64: return k * 1e-3 - 0.1 + 1e-12 * double(i);
+  }
+  return 0;
+}
+
+// Encodes v as type t in the given byte order.
+void put_value(Bytes& out, VoxelType t, double v, bool big) {
+  uint8_t b[8];
+  size_t n = 0;
+  switch (t) {
+    case VoxelType::U8: { uint8_t x = uint8_t(v); std::memcpy(b, &x, n = 1); break; }
+    case VoxelType::I8: { int8_t x = int8_t(v); std::memcpy(b, &x, n = 1); break; }
+    case VoxelType::U16: { uint16_t x = uint16_t(v); std::memcpy(b, &x, n = 2); break; }
+    case VoxelType::I16: { int16_t x = int16_t(v); std::memcpy(b, &x, n = 2); break; }
+    case VoxelType::U32: { uint32_t x = uint32_t(v); std::memcpy(b, &x, n = 4); break; }
+    case VoxelType::I32: { int32_t x = int32_t(v); std::memcpy(b, &x, n = 4); break; }
+    case VoxelType::F32: { float x = float(v); std::memcpy(b, &x, n = 4); break; }
+    case VoxelType::F64: { double x = v; std::memcpy(b, &x, n = 8); break; }
+  }
+  const uint16_t one = 1;
+  const bool host_little = *reinterpret_cast<const uint8_t*>(&one) == 1;
+  if (big == host_little) std::reverse(b, b + n);
+  out.insert(out.end(), b, b + n);
+}
+
+Bytes pattern_bytes(VoxelType t, size_t n, bool big) {
+  Bytes out;
+  for (size_t i = 0; i < n; ++i) put_value(out, t, pattern(t, i), big);
+  return out;
+}
+
+void expect_pattern(const Volume& v, VoxelType t, size_t n) {
+  ASSERT_EQ(v.type, t);
+  ASSERT_EQ(v.voxel_count(), n);
+  ASSERT_EQ(v.data.size(), n * isc::voxel_size(t));
+  for (size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(v.value(i), pattern(t, i)) << "voxel " << i << " type " << isc::voxel_type_name(t);
+  }
+}
+
+template <typename T>
+void put(Bytes& b, size_t off, T v, bool big) {
+  if (b.size() < off + sizeof v) b.resize(off + sizeof v);
+  uint8_t t[sizeof v];
+  std::memcpy(t, &v, sizeof v);
+  const uint16_t one = 1;
+  const bool host_little = *reinterpret_cast<const uint8_t*>(&one) == 1;
+  if (big == host_little) std::reverse(t, t + sizeof v);
+  std::memcpy(b.data() + off, t, sizeof v);
+}
+
+Bytes gzip(const Bytes& in) {
+  z_stream zs{};
+  EXPECT_EQ(deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
+  Bytes out(deflateBound(&zs, uLong(in.size())) + 64);
+  zs.next_in = const_cast<Bytef*>(in.data());
+  zs.avail_in = uInt(in.size());
+  zs.next_out = out.data();
+  zs.avail_out = uInt(out.size());
+  EXPECT_EQ(deflate(&zs, Z_FINISH), Z_STREAM_END);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  return out;
+}
+
+Bytes zlib(const Bytes& in) {
+  uLongf n = compressBound(uLong(in.size()));
+  Bytes out(n);
+  EXPECT_EQ(compress2(out.data(), &n, in.data(), uLong(in.size()), 6), Z_OK);
+  out.resize(n);
+  return out;
+}
+
+// Independent inflate of a whole .gz file (for checking the reader).
+Bytes gunzip_file(const std::string& path) {
+  gzFile g = gzopen(path.c_str(), "rb");
+  Bytes out;
+  if (!g) return out;
+  uint8_t buf[1 << 16];
+  int n;
+  while ((n = gzread(g, buf, sizeof buf)) > 0) out.insert(out.end(), buf, buf + n);
+  gzclose(g);
+  return out;
+}
+
+Bytes slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return Bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+std::string base64(const Bytes& in) {
+  static const char* a = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const uint32_t v = uint32_t(in[i]) << 16 | uint32_t(in[i + 1]) << 8 | in[i + 2];
+    out += a[v >> 18];
+    out += a[(v >> 12) & 63];
+    out += a[(v >> 6) & 63];
+    out += a[v & 63];
+  }
+  if (i + 1 == in.size()) {
+    const uint32_t v = uint32_t(in[i]) << 16;
+    out += a[v >> 18];
+    out += a[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == in.size()) {
+    const uint32_t v = uint32_t(in[i]) << 16 | uint32_t(in[i + 1]) << 8;
+    out += a[v >> 18];
+    out += a[(v >> 12) & 63];
+    out += a[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+// Strict standard base64 decoder, independent of the library's.
+Bytes unbase64(const std::string& s) {
+  Bytes out;
+  uint32_t acc = 0;
+  int n = 0;
+  for (char c : s) {
+    int v;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+    else if (c >= '0' && c <= '9') v = c - '0' + 52;
+    else if (c == '+') v = 62;
+    else if (c == '/') v = 63;
+    else continue;  // whitespace and '='
+    acc = acc << 6 | uint32_t(v);
+    if (++n == 4) {
+      out.push_back(uint8_t(acc >> 16));
+      out.push_back(uint8_t(acc >> 8));
+      out.push_back(uint8_t(acc));
+      acc = 0;
+      n = 0;
+    }
+  }
+  if (n == 2) out.push_back(uint8_t(acc >> 4));
+  if (n == 3) {
+    out.push_back(uint8_t(acc >> 10));
+    out.push_back(uint8_t(acc >> 2));
+  }
+  return out;
+}
+
+void expect_affine(const Affine& a, const double (&m)[3][4], double tol = 1e-9) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(a.m[r][c], m[r][c], tol) << "m[" << r << "][" << c << "]";
+  }
+}
+
+// Checks that f throws isc::Error with `code` and a message holding every part.
+void expect_error(const std::function<void()>& f, ErrorCode code, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception thrown";
+  } catch (const Error& e) {
+    EXPECT_EQ(int(e.code()), int(code)) << "message: " << e.what();
+    for (const std::string& p : parts) {
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << "'" << p << "' not in message: " << e.what();
+    }
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "unexpected exception type: " << e.what();
+  }
+}
+#define EXPECT_VOLUME_ERROR(path, code, ...)                                         \
+  do {                                                                               \
+    SCOPED_TRACE(path);                                                              \
+    expect_error([&] { isc::read_volume(path); }, code, {__VA_ARGS__});              \
+  } while (0)
+
+// A temporary directory per test.
+class VolumeReaders : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "isc_volume_XXXXXX").string();
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::string write(const std::string& name, const Bytes& b) {
+    const std::string p = dir_ + "/" + name;
+    std::ofstream f(p, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+    return p;
+  }
+  std::string write(const std::string& name, const std::string& s) { return write(name, Bytes(s.begin(), s.end())); }
+  std::string dir_;
+};
+
+// ------------------------------------------------------------ NIfTI builder
+
+struct Nii {
+  int32_t sizeof_hdr = 348;
+  int16_t dim[8] = {3, 4, 3, 2, 1, 1, 1, 1};
+  int16_t datatype = 2, bitpix = 8;
+  float pixdim[8] = {1, 1.5f, 2, 2.5f, 1, 1, 1, 1};
+  float vox_offset = 352;
+  float slope = 0, inter = 0;
+  uint8_t xyzt = 2;
+  std::string descrip;
+  int16_t qform_code = 0, sform_code = 0;
+  float quat[6] = {0, 0, 0, 0, 0, 0};
+  float srow[12] = {0};
+  std::string magic = std::string("n+1\0", 4);
+  bool big = false;
+
+  static int16_t code(VoxelType t) {
+    switch (t) {
+      case VoxelType::U8: return 2;
+      case VoxelType::I16: return 4;
+      case VoxelType::I32: return 8;
+      case VoxelType::F32: return 16;
+      case VoxelType::F64: return 64;
+      case VoxelType::I8: return 256;
+      case VoxelType::U16: return 512;
+      case VoxelType::U32: return 768;
+    }
+    return 0;
+  }
+  void set_type(VoxelType t) {
+    datatype = code(t);
+    bitpix = int16_t(isc::voxel_type_bits(t));
+  }
+  // 348-byte header plus 4 zero extension bytes, then padding to vox_offset.
+  Bytes header() const {
+    Bytes b(352, 0);
+    put(b, 0, sizeof_hdr, big);
+    for (int i = 0; i < 8; ++i) put(b, size_t(40 + 2 * i), dim[i], big);
+    put(b, 70, datatype, big);
+    put(b, 72, bitpix, big);
+    for (int i = 0; i < 8; ++i) put(b, size_t(76 + 4 * i), pixdim[i], big);
+    put(b, 108, vox_offset, big);
+    put(b, 112, slope, big);
+    put(b, 116, inter, big);
+    b[123] = xyzt;
+    std::memcpy(b.data() + 148, descrip.data(), std::min<size_t>(descrip.size(), 80));
+    put(b, 252, qform_code, big);
+    put(b, 254, sform_code, big);
+    for (int i = 0; i < 6; ++i) put(b, size_t(256 + 4 * i), quat[i], big);
+    for (int i = 0; i < 12; ++i) put(b, size_t(280 + 4 * i), srow[i], big);
+    std::memcpy(b.data() + 344, magic.data(), std::min<size_t>(magic.size(), 4));
+    if (vox_offset > 352 && vox_offset < 1e6) b.resize(size_t(vox_offset), 0);
+    return b;
+  }
+  size_t voxels() const {
+    size_t n = 1;
+    for (int i = 1; i <= dim[0] && i <= 7; ++i) n *= size_t(dim[i] > 0 ? dim[i] : 0);
+    return n;
+  }
+  Bytes file(VoxelType t) const {
+    Bytes b = header();
+    const Bytes d = pattern_bytes(t, voxels(), big);
+    b.insert(b.end(), d.begin(), d.end());
+    return b;
+  }
+};
+
+// ================================================================ common
+
+TEST(VolumeCommon, VoxelTypes) {
+  const char* names[] = {"u8", "i8", "u16", "i16", "u32", "i32", "f32", "f64"};
+  const size_t sizes[] = {1, 1, 2, 2, 4, 4, 4, 8};
+  for (int i = 0; i < 8; ++i) {
+    const VoxelType t = kAllTypes[i];
+    EXPECT_STREQ(isc::voxel_type_name(t), names[i]);
+    EXPECT_EQ(isc::voxel_size(t), sizes[i]);
+    EXPECT_EQ(isc::voxel_type_bits(t), int(sizes[i] * 8));
+    EXPECT_EQ(isc::voxel_type_is_integer(t), i < 6);
+    VoxelType p = VoxelType::U8;
+    ASSERT_TRUE(isc::parse_voxel_type(names[i], &p));
+    EXPECT_EQ(p, t);
+  }
+  const std::pair<const char*, VoxelType> aliases[] = {
+      {"uint8", VoxelType::U8},     {"int8", VoxelType::I8},    {"UINT16", VoxelType::U16},
+      {"int16", VoxelType::I16},    {"uint32", VoxelType::U32}, {"int32", VoxelType::I32},
+      {"float32", VoxelType::F32},  {"float", VoxelType::F32},  {"double", VoxelType::F64},
+      {"float64", VoxelType::F64},  {"uchar", VoxelType::U8},   {"short", VoxelType::I16},
+      {"unsigned short", VoxelType::U16}};
+  for (const auto& a : aliases) {
+    VoxelType p = VoxelType::U8;
+    EXPECT_TRUE(isc::parse_voxel_type(a.first, &p)) << a.first;
+    EXPECT_EQ(p, a.second) << a.first;
+  }
+  VoxelType p = VoxelType::I16;
+  EXPECT_FALSE(isc::parse_voxel_type("int64", &p));
+  EXPECT_FALSE(isc::parse_voxel_type("", &p));
+  EXPECT_FALSE(isc::parse_voxel_type("u9", &p));
+  EXPECT_EQ(p, VoxelType::I16);  // untouched on failure
+}
+
+TEST(VolumeCommon, Affine) {
+  const Affine id;
+  EXPECT_EQ(id.determinant(), 1.0);
+  const Affine s = Affine::scale(2, -3, 0.5);
+  EXPECT_EQ(s.determinant(), -3.0);
+  const double m[3][4] = {{2, 0, 0, 0}, {0, -3, 0, 0}, {0, 0, 0.5, 0}};
+  expect_affine(s, m, 0);
+  Affine r;
+  r.m = {{{0, 1, 0, 5}, {-1, 0, 0, 6}, {0, 0, 2, 7}}};
+  EXPECT_EQ(r.determinant(), 2.0);
+}
+
+TEST(VolumeCommon, ValueAndRange) {
+  for (VoxelType t : kAllTypes) {
+    Volume v;
+    v.dims = {5, 3, 2};
+    v.type = t;
+    uint16_t one = 1;
+    const bool little = *reinterpret_cast<uint8_t*>(&one) == 1;
+    v.data = pattern_bytes(t, 30, !little);
+    double lo = 0, hi = 0;
+    v.value_range(&lo, &hi);
+    double elo = pattern(t, 0), ehi = elo;
+    for (size_t i = 0; i < 30; ++i) {
+      EXPECT_EQ(v.value(i), pattern(t, i));
+      elo = std::min(elo, pattern(t, i));
+      ehi = std::max(ehi, pattern(t, i));
+    }
+    EXPECT_EQ(lo, elo) << isc::voxel_type_name(t);
+    EXPECT_EQ(hi, ehi) << isc::voxel_type_name(t);
+  }
+  // Extremes of the integer types are exact.
+  Volume u;
+  u.dims = {2, 1, 1};
+  u.type = VoxelType::U32;
+  u.data.resize(8);
+  const uint32_t big[2] = {0xFFFFFFFFu, 0};
+  std::memcpy(u.data.data(), big, 8);
+  EXPECT_EQ(u.value(0), 4294967295.0);
+  double lo, hi;
+  u.value_range(&lo, &hi);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 4294967295.0);
+  EXPECT_THROW(u.value(2), Error);
+}
+
+TEST(VolumeCommon, RangeSkipsNaN) {
+  Volume v;
+  v.dims = {4, 1, 1};
+  v.type = VoxelType::F32;
+  const float vals[4] = {std::numeric_limits<float>::quiet_NaN(), 2.5f, -1.0f, std::numeric_limits<float>::quiet_NaN()};
+  v.data.resize(16);
+  std::memcpy(v.data.data(), vals, 16);
+  double lo, hi;
+  v.value_range(&lo, &hi);
+  EXPECT_EQ(lo, -1.0);
+  EXPECT_EQ(hi, 2.5);
+  EXPECT_TRUE(std::isnan(v.value(0)));
+  // All NaN: both ends NaN.
+  const float nan4[4] = {NAN, NAN, NAN, NAN};
+  std::memcpy(v.data.data(), nan4, 16);
+  v.value_range(&lo, &hi);
+  EXPECT_TRUE(std::isnan(lo));
+  EXPECT_TRUE(std::isnan(hi));
+  // Infinities count.
+  Volume d;
+  d.dims = {3, 1, 1};
+  d.type = VoxelType::F64;
+  const double dv[3] = {NAN, -INFINITY, 4.0};
+  d.data.resize(24);
+  std::memcpy(d.data.data(), dv, 24);
+  d.value_range(&lo, &hi);
+  EXPECT_EQ(lo, -INFINITY);
+  EXPECT_EQ(hi, 4.0);
+}
+
+// ================================================================ real files
+
+// Reads `name` from ../shared/data with the reader and independently (zlib,
+// bytes at vox_offset 352) and compares every voxel.
+Volume check_real_nifti(const std::string& path, uint32_t nx, uint32_t ny, uint32_t nz) {
+  const Volume v = isc::read_volume(path);
+  EXPECT_EQ(v.format, "nifti");
+  EXPECT_EQ(v.source, path);
+  EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{nx, ny, nz}));
+  EXPECT_EQ(v.type, VoxelType::U8);
+  const Bytes raw = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0 ? gunzip_file(path) : slurp(path);
+  EXPECT_EQ(raw.size(), 352 + size_t(nx) * ny * nz);
+  if (raw.size() == 352 + v.data.size()) {
+    EXPECT_TRUE(std::equal(v.data.begin(), v.data.end(), raw.begin() + 352)) << path;
+  }
+  return v;
+}
+
+uint64_t sum_u8(const Volume& v) {
+  uint64_t s = 0;
+  for (uint8_t b : v.data) s += b;
+  return s;
+}
+
+// Hard-coded values below were obtained with Debian's /usr/bin/python3 and its
+// standard library only (gzip.open(...).read(), then indexing the bytes after
+// vox_offset 352 as x + nx*(y + ny*z); struct.unpack for header fields).
+TEST(VolumeNifti, Ch2Template) {
+  if (!exists(kCh2)) GTEST_SKIP() << kCh2 << " absent (Debian package mricron-data)";
+  const Volume v = check_real_nifti(kCh2, 181, 217, 181);
+  // sform_code 4: srow_x/y/z = (1,0,0,-90) (0,1,0,-125) (0,0,1,-71).
+  const double m[3][4] = {{1, 0, 0, -90}, {0, 1, 0, -125}, {0, 0, 1, -71}};
+  expect_affine(v.affine, m);
+  EXPECT_EQ(v.scale_slope, 1.0);
+  EXPECT_EQ(v.scale_inter, 0.0);
+  EXPECT_EQ(v.units, "");  // xyzt_units = 0
+  EXPECT_EQ(v.modality, "spm - algebra");
+  auto at = [&](size_t i, size_t j, size_t k) { return v.value((k * 217 + j) * 181 + i); };
+  EXPECT_EQ(at(90, 108, 90), 33);
+  EXPECT_EQ(at(60, 100, 80), 113);
+  EXPECT_EQ(at(100, 150, 120), 92);
+  EXPECT_EQ(at(0, 0, 0), 0);
+  double lo, hi;
+  v.value_range(&lo, &hi);
+  EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 254);
+  EXPECT_EQ(sum_u8(v), 317151210u);
+}
+
+TEST(VolumeNifti, SharedDataFiles) {
+  if (!exists(kShared + "/fuel.nii.gz")) GTEST_SKIP() << kShared << " absent";
+  {
+    const Volume v = check_real_nifti(kShared + "/fuel.nii.gz", 64, 33, 32);
+    EXPECT_EQ(sum_u8(v), 509815u);
+    const double m[3][4] = {{1, 0, 0, -31}, {0, 1, 0, -16}, {0, 0, 1, -16}};
+    expect_affine(v.affine, m);
+    EXPECT_EQ(v.units, "mm");
+  }
+  {
+    const Volume v = check_real_nifti(kShared + "/AVM.nii.gz", 337, 319, 154);
+    EXPECT_EQ(sum_u8(v), 37963473u);
+    EXPECT_NEAR(v.scale_slope, 2.208627462387085, 1e-12);
+    EXPECT_EQ(v.scale_inter, 0.0);
+    EXPECT_NEAR(v.affine.m[0][0], 0.5468999743461609, 1e-12);
+    EXPECT_NEAR(v.affine.m[1][1], 0.5468999743461609, 1e-12);
+    EXPECT_NEAR(v.affine.m[2][2], 1.0, 1e-12);
+  }
+  {
+    const Volume v = check_real_nifti(kShared + "/CT_pitch.nii.gz", 175, 248, 58);
+    EXPECT_EQ(sum_u8(v), 95678796u);
+    // sform (code 2), an oblique affine.
+    const double m[3][4] = {{0.8125, 0, 0, -69.02075958251953},
+                            {0, 0.779041051864624, 0.6807987689971924, -134.38560485839844},
+                            {0, -0.23076248168945312, 2.2983384132385254, -13.56882095336914}};
+    expect_affine(v.affine, m, 1e-6);
+  }
+  {
+    const Volume v = check_real_nifti(kShared + "/scct.nii", 91, 109, 91);  // uncompressed
+    EXPECT_EQ(sum_u8(v), 87787535u);
+    EXPECT_NEAR(v.scale_slope, 14.880134582519531, 1e-9);
+    const double m[3][4] = {{-2, 0, 0, 90}, {0, 2, 0, -126}, {0, 0, 2, -72}};
+    expect_affine(v.affine, m);
+    EXPECT_EQ(v.value(v.voxel_count() / 2), 156);
+  }
+  {
+    const Volume v = check_real_nifti(kShared + "/engine.nii.gz", 256, 256, 128);
+    EXPECT_EQ(sum_u8(v), 173590544u);
+  }
+  {
+    const Volume v = check_real_nifti(kShared + "/heptane.nii.gz", 302, 302, 302);
+    EXPECT_EQ(sum_u8(v), 213899765u);
+  }
+}
+
+// The qform path, checked against CT_pitch's own sform: same header with
+// sform_code set to 0 must give (nearly) the same affine from the quaternion.
+TEST_F(VolumeReaders, NiftiQformMatchesRealSform) {
+  const std::string src = kShared + "/CT_pitch.nii.gz";
+  if (!exists(src)) GTEST_SKIP() << src << " absent";
+  Bytes raw = gunzip_file(src);
+  ASSERT_GT(raw.size(), 352u);
+  const Volume ref = isc::read_volume(src);
+  put<int16_t>(raw, 254, 0, false);  // sform_code = 0 (file is little-endian)
+  const std::string p = write("ct_qform.nii", raw);
+  const Volume q = isc::read_volume(p);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(q.affine.m[r][c], ref.affine.m[r][c], 1e-4) << r << "," << c;
+  }
+  EXPECT_EQ(q.data, ref.data);
+}
+
+TEST(VolumeVti, HeadsqReal) {
+  const std::string path = kShared + "/headsq.vti";
+  if (!exists(path)) GTEST_SKIP() << path << " absent";
+  const Volume v = isc::read_volume(path);
+  EXPECT_EQ(v.format, "vti");
+  EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{64, 64, 93}));
+  EXPECT_EQ(v.type, VoxelType::I16);
+  const double m[3][4] = {{3.2, 0, 0, 0}, {0, 3.2, 0, 0}, {0, 0, 1.5, 0}};
+  expect_affine(v.affine, m);
+  double lo, hi;
+  v.value_range(&lo, &hi);
+  EXPECT_EQ(lo, 0);     // the file's RangeMin
+  EXPECT_EQ(hi, 3926);  // the file's RangeMax
+  // Values from /usr/bin/python3 (base64 + struct '<h', 8-byte UInt64 header skipped).
+  auto at = [&](size_t i, size_t j, size_t k) { return v.value((k * 64 + j) * 64 + i); };
+  EXPECT_EQ(at(32, 32, 46), 669);
+  EXPECT_EQ(at(20, 40, 10), 1071);
+  EXPECT_EQ(at(10, 10, 80), 137);
+  // Independent decode of the whole array.
+  const Bytes file = slurp(path);
+  const std::string text(file.begin(), file.end());
+  const size_t a = text.find('>', text.find("<DataArray")) + 1;
+  const Bytes b = unbase64(text.substr(a, text.find('<', a) - a));
+  ASSERT_EQ(b.size(), 8 + v.data.size());
+  int64_t sum = 0;
+  for (size_t i = 0; i < v.voxel_count(); ++i) {
+    const int16_t x = int16_t(b[8 + 2 * i] | b[9 + 2 * i] << 8);
+    ASSERT_EQ(v.value(i), x) << i;
+    sum += x;
+  }
+  EXPECT_EQ(sum, 193392317);
+}
+
+// ================================================================ NIfTI synthetic
+
+TEST_F(VolumeReaders, NiftiAllTypesBothEndians) {
+  for (bool big : {false, true}) {
+    for (VoxelType t : kAllTypes) {
+      Nii n;
+      n.big = big;
+      n.set_type(t);
+      const std::string name = std::string("t_") + isc::voxel_type_name(t) + (big ? "_be" : "_le");
+      const Volume v = isc::read_volume(write(name + ".nii", n.file(t)));
+      SCOPED_TRACE(name);
+      EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+      expect_pattern(v, t, 24);
+      const double m[3][4] = {{1.5, 0, 0, 0}, {0, 2, 0, 0}, {0, 0, 2.5, 0}};
+      expect_affine(v.affine, m);
+      EXPECT_EQ(v.units, "mm");
+      const Volume g = isc::read_volume(write(name + ".nii.gz", gzip(n.file(t))));
+      EXPECT_EQ(g.data, v.data);
+    }
+  }
+}
+
+TEST_F(VolumeReaders, NiftiHeaderFields) {
+  Nii n;
+  n.set_type(VoxelType::I16);
+  n.slope = 0.5f;
+  n.inter = -10;
+  n.xyzt = 3 | 8;  // um, seconds
+  n.descrip = "  CT head  ";
+  n.vox_offset = 400;
+  n.sform_code = 1;
+  const float srow[12] = {0, -2, 0, 10, 3, 0, 0, 20, 0, 0, 4, 30};
+  std::memcpy(n.srow, srow, sizeof srow);
+  const Volume v = isc::read_volume(write("fields.nii", n.file(VoxelType::I16)));
+  expect_pattern(v, VoxelType::I16, 24);
+  EXPECT_EQ(v.scale_slope, 0.5);
+  EXPECT_EQ(v.scale_inter, -10);
+  EXPECT_EQ(v.units, "um");
+  EXPECT_EQ(v.modality, "CT head");
+  const double m[3][4] = {{0, -2, 0, 10}, {3, 0, 0, 20}, {0, 0, 4, 30}};
+  expect_affine(v.affine, m);
+  // scl_slope 0 means no scaling, whatever scl_inter says.
+  n.slope = 0;
+  n.inter = 5;
+  const Volume w = isc::read_volume(write("noscale.nii", n.file(VoxelType::I16)));
+  EXPECT_EQ(w.scale_slope, 1.0);
+  EXPECT_EQ(w.scale_inter, 0.0);
+}
+
+TEST_F(VolumeReaders, NiftiQform) {
+  Nii n;
+  n.qform_code = 1;
+  // 90 degrees about z: b = c = 0, d = sin(45 deg); qfac -1 flips k.
+  n.quat[2] = float(std::sqrt(0.5));
+  n.quat[3] = 5;
+  n.quat[4] = 6;
+  n.quat[5] = 7;
+  n.pixdim[0] = -1;
+  const Volume v = isc::read_volume(write("qform.nii", n.file(VoxelType::U8)));
+  const double m[3][4] = {{0, -2, 0, 5}, {1.5, 0, 0, 6}, {0, 0, -2.5, 7}};
+  expect_affine(v.affine, m, 1e-6);
+  // No qform or sform: diag(pixdim), zero pixdim meaning 1.
+  Nii d;
+  d.pixdim[2] = 0;
+  const Volume w = isc::read_volume(write("pixdim.nii", d.file(VoxelType::U8)));
+  const double m2[3][4] = {{1.5, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 2.5, 0}};
+  expect_affine(w.affine, m2);
+}
+
+TEST_F(VolumeReaders, NiftiDimVariants) {
+  Nii n2;  // 2-D image: nz = 1; dim[3] beyond dim[0] is ignored
+  n2.dim[0] = 2;
+  n2.dim[3] = 7;
+  Volume v = isc::read_volume(write("d2.nii", n2.file(VoxelType::U8)));
+  EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 1}));
+  expect_pattern(v, VoxelType::U8, 12);
+  Nii n4;  // 4-D with a single volume
+  n4.dim[0] = 4;
+  n4.dim[4] = 1;
+  v = isc::read_volume(write("d4.nii", n4.file(VoxelType::U8)));
+  EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+  Nii n1;  // dims of 1 are allowed
+  n1.dim[1] = 1;
+  n1.dim[2] = 1;
+  n1.dim[3] = 1;
+  v = isc::read_volume(write("d1.nii", n1.file(VoxelType::U8)));
+  EXPECT_EQ(v.voxel_count(), 1u);
+}
+
+TEST_F(VolumeReaders, NiftiPair) {
+  for (bool big : {false, true}) {
+    Nii n;
+    n.big = big;
+    n.magic = std::string("ni1\0", 4);
+    n.vox_offset = 0;
+    n.set_type(VoxelType::F32);
+    Bytes hdr = n.header();
+    hdr.resize(348);
+    const std::string base = big ? "pair_be" : "pair_le";
+    const std::string h = write(base + ".hdr", hdr);
+    write(base + ".img", pattern_bytes(VoxelType::F32, 24, big));
+    const Volume v = isc::read_volume(h);
+    expect_pattern(v, VoxelType::F32, 24);
+    EXPECT_EQ(v.format, "nifti");
+  }
+}
+
+TEST_F(VolumeReaders, NiftiGzipBombIsBounded) {
+  // The gzip stream holds 16 MiB of zeros after the voxels; only the declared
+  // 24 bytes are inflated.
+  Nii n;
+  Bytes b = n.file(VoxelType::U8);
+  b.resize(b.size() + (size_t(16) << 20), 0);
+  const Volume v = isc::read_volume(write("bomb.nii.gz", gzip(b)));
+  expect_pattern(v, VoxelType::U8, 24);
+  // A header declaring far more than the compressed bytes can hold fails
+  // before any allocation.
+  Nii big;
+  big.dim[1] = big.dim[2] = big.dim[3] = 2000;
+  expect_error([&] { isc::read_volume(write("declares_8GB.nii.gz", gzip(big.header()))); }, ErrorCode::VolumeData,
+               {"declares_8GB.nii.gz", "vox_offset"});
+}
+
+TEST_F(VolumeReaders, NiftiErrors) {
+  const Nii good;
+  {
+    Nii n = good;
+    n.datatype = 1234;
+    EXPECT_VOLUME_ERROR(write("dt.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "dt.nii", "'datatype'",
+                        "1234", "supported: 2,4,8,16,64,256,512,768");
+    n.datatype = 128;  // RGB24
+    EXPECT_VOLUME_ERROR(write("rgb.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "rgb.nii", "'datatype'");
+    n.datatype = 1024;  // int64
+    EXPECT_VOLUME_ERROR(write("i64.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "i64.nii", "'datatype'");
+  }
+  {
+    Nii n = good;
+    n.bitpix = 16;
+    EXPECT_VOLUME_ERROR(write("bitpix.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "bitpix.nii", "'bitpix'");
+  }
+  {
+    Nii n = good;
+    n.sizeof_hdr = 1234;
+    EXPECT_VOLUME_ERROR(write("sizeof.nii", n.file(VoxelType::U8)), ErrorCode::VolumeFormat, "sizeof.nii",
+                        "'sizeof_hdr'");
+    n.sizeof_hdr = 540;
+    EXPECT_VOLUME_ERROR(write("nifti2.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "nifti2.nii",
+                        "'sizeof_hdr'", "NIfTI-2");
+  }
+  {
+    Nii n = good;
+    n.magic = std::string("abc\0", 4);
+    EXPECT_VOLUME_ERROR(write("magic.nii", n.file(VoxelType::U8)), ErrorCode::VolumeFormat, "magic.nii", "'magic'");
+    n.magic = std::string("ni1\0", 4);  // pair magic in a .nii
+    EXPECT_VOLUME_ERROR(write("ni1.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "ni1.nii", "'magic'");
+  }
+  {
+    Nii n = good;
+    n.dim[2] = 0;
+    EXPECT_VOLUME_ERROR(write("dim0.nii", n.header()), ErrorCode::VolumeHeader, "dim0.nii", "'dim[2]'");
+    n = good;
+    n.dim[0] = 9;
+    EXPECT_VOLUME_ERROR(write("ndim.nii", n.header()), ErrorCode::VolumeHeader, "ndim.nii", "'dim[0]'");
+    n = good;
+    n.dim[0] = 4;
+    n.dim[4] = 5;
+    EXPECT_VOLUME_ERROR(write("dim4.nii", n.header()), ErrorCode::VolumeHeader, "dim4.nii", "'dim[4]'");
+    n = good;
+    n.dim[1] = n.dim[2] = n.dim[3] = 32767;  // 3.5e13 voxels > 2^34
+    EXPECT_VOLUME_ERROR(write("huge.nii", n.header()), ErrorCode::VolumeHeader, "huge.nii", "'dim'", "2^34");
+    n = good;
+    n.dim[1] = -4;
+    EXPECT_VOLUME_ERROR(write("neg.nii", n.header()), ErrorCode::VolumeHeader, "neg.nii", "'dim[1]'");
+  }
+  {
+    Nii n = good;
+    n.vox_offset = 100;
+    EXPECT_VOLUME_ERROR(write("voxoff.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "voxoff.nii",
+                        "'vox_offset'");
+    n.vox_offset = 352.5f;
+    EXPECT_VOLUME_ERROR(write("voxoff2.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "voxoff2.nii",
+                        "'vox_offset'");
+  }
+  {
+    Nii n = good;
+    n.sform_code = 2;  // all-zero srow: singular
+    EXPECT_VOLUME_ERROR(write("sform.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "sform.nii", "'srow_x'");
+    n.srow[0] = NAN;
+    EXPECT_VOLUME_ERROR(write("sform_nan.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "sform_nan.nii",
+                        "'srow_x[0]'");
+    n = good;
+    n.qform_code = 1;
+    n.quat[4] = INFINITY;
+    EXPECT_VOLUME_ERROR(write("qform_inf.nii", n.file(VoxelType::U8)), ErrorCode::VolumeHeader, "qform_inf.nii",
+                        "'qoffset_y'");
+  }
+  {
+    Bytes b = good.file(VoxelType::U8);
+    b.resize(b.size() - 1);
+    EXPECT_VOLUME_ERROR(write("trunc.nii", b), ErrorCode::VolumeData, "trunc.nii", "vox_offset", "375", "376");
+    EXPECT_VOLUME_ERROR(write("trunc.nii.gz", gzip(b)), ErrorCode::VolumeData, "trunc.nii.gz", "truncated");
+    b.resize(200);
+    EXPECT_VOLUME_ERROR(write("short.nii", b), ErrorCode::VolumeFormat, "short.nii", "348");
+    EXPECT_VOLUME_ERROR(write("short.nii.gz", gzip(b)), ErrorCode::VolumeHeader, "short.nii.gz", "348");
+  }
+  {
+    // Corrupt gzip: valid magic, garbage deflate data.
+    Bytes z = gzip(good.file(VoxelType::U8));
+    for (size_t i = 10; i < z.size(); ++i) z[i] = uint8_t(0xff ^ i);
+    EXPECT_VOLUME_ERROR(write("bad.nii.gz", z), ErrorCode::VolumeData, "bad.nii.gz", "corrupt");
+    // Truncated gzip stream (cut in the middle of the compressed data).
+    Nii n = good;
+    n.dim[1] = 100;
+    n.dim[2] = 100;
+    n.dim[3] = 10;
+    n.set_type(VoxelType::U16);
+    Bytes zz = gzip(n.file(VoxelType::U16));
+    zz.resize(zz.size() / 2);
+    EXPECT_VOLUME_ERROR(write("cut.nii.gz", zz), ErrorCode::VolumeData, "cut.nii.gz", "truncated");
+  }
+  EXPECT_VOLUME_ERROR(dir_ + "/missing.nii", ErrorCode::Io, "missing.nii");
+  EXPECT_VOLUME_ERROR(dir_, ErrorCode::Io, dir_, "not a regular file");
+  std::filesystem::create_directory(dir_ + "/dir.nii");
+  EXPECT_VOLUME_ERROR(dir_ + "/dir.nii", ErrorCode::Io, "dir.nii", "not a regular file");
+  {
+    Nii n;
+    n.magic = std::string("ni1\0", 4);
+    n.vox_offset = 0;
+    Bytes hdr = n.header();
+    hdr.resize(348);
+    // .img missing
+    EXPECT_VOLUME_ERROR(write("lonely.hdr", hdr), ErrorCode::Io, "lonely.img");
+    write("short_img.hdr", hdr);
+    write("short_img.img", Bytes(10, 0));
+    EXPECT_VOLUME_ERROR(dir_ + "/short_img.hdr", ErrorCode::VolumeData, "short_img.img", "24");
+  }
+}
+
+// ================================================================ NRRD
+
+std::string nrrd_type_name(VoxelType t) {
+  switch (t) {
+    case VoxelType::U8: return "uchar";
+    case VoxelType::I8: return "signed char";
+    case VoxelType::U16: return "unsigned short";
+    case VoxelType::I16: return "short";
+    case VoxelType::U32: return "uint";
+    case VoxelType::I32: return "int32";
+    case VoxelType::F32: return "float";
+    case VoxelType::F64: return "double";
+  }
+  return "";
+}
+
+TEST_F(VolumeReaders, NrrdAttachedAllTypes) {
+  for (bool gz : {false, true}) {
+    for (bool big : {false, true}) {
+      for (VoxelType t : kAllTypes) {
+        const std::string hdr = "NRRD0004\n# a comment\ntype: " + nrrd_type_name(t) +
+                                "\ndimension: 3\nsizes: 4 3 2\nendian: " + (big ? "big" : "little") +
+                                "\nencoding: " + (gz ? "gzip" : "raw") +
+                                "\nspace: left-posterior-superior\n"
+                                "space directions: (0.5,0,0) (0,0.75,0) (0,0,2)\n"
+                                "space origin: (10,-20,30.5)\nspace units: \"mm\" \"mm\" \"mm\"\n"
+                                "my key:=some value: with colon\n\n";
+        Bytes file(hdr.begin(), hdr.end());
+        const Bytes data = gz ? gzip(pattern_bytes(t, 24, big)) : pattern_bytes(t, 24, big);
+        file.insert(file.end(), data.begin(), data.end());
+        const std::string name = std::string("a_") + isc::voxel_type_name(t) + (big ? "_be" : "_le") + (gz ? "_gz" : "");
+        SCOPED_TRACE(name);
+        const Volume v = isc::read_volume(write(name + ".nrrd", file));
+        EXPECT_EQ(v.format, "nrrd");
+        EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+        expect_pattern(v, t, 24);
+        // LPS coordinates kept as given.
+        const double m[3][4] = {{0.5, 0, 0, 10}, {0, 0.75, 0, -20}, {0, 0, 2, 30.5}};
+        expect_affine(v.affine, m);
+        EXPECT_EQ(v.units, "mm");
+      }
+    }
+  }
+}
+
+TEST_F(VolumeReaders, NrrdDetachedAndSkips) {
+  // Detached raw data with line skip and byte skip.
+  std::string pre = "first line\nsecond line\n";
+  Bytes data(pre.begin(), pre.end());
+  data.insert(data.end(), 5, 0xEE);
+  const Bytes vox = pattern_bytes(VoxelType::I16, 24, true);
+  data.insert(data.end(), vox.begin(), vox.end());
+  write("det.raw", data);
+  Volume v = isc::read_volume(write("det.nhdr",
+                                    "NRRD0005\ntype: int16\ndimension: 3\nsizes: 4 3 2\nendian: big\n"
+                                    "encoding: raw\ndata file: det.raw\nline skip: 2\nbyte skip: 5\n"
+                                    "spacings: 1.5 NaN 3\n"));
+  expect_pattern(v, VoxelType::I16, 24);
+  const double m[3][4] = {{1.5, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 3, 0}};
+  expect_affine(v.affine, m);
+  // byte skip -1: data at the end of the file.
+  v = isc::read_volume(write("end.nhdr",
+                             "NRRD0004\ntype: int16\ndimension: 3\nsizes: 4 3 2\nendian: big\n"
+                             "encoding: raw\ndata file: ./det.raw\nbyte skip: -1\n"));
+  expect_pattern(v, VoxelType::I16, 24);
+  // Detached gzip, with byte skip applied after decompression.
+  Bytes plain(7, 0x11);
+  const Bytes f32 = pattern_bytes(VoxelType::F32, 24, false);
+  plain.insert(plain.end(), f32.begin(), f32.end());
+  write("det.raw.gz", gzip(plain));
+  v = isc::read_volume(write("detgz.nhdr",
+                             "NRRD0004\ntype: float\ndimension: 3\nsizes: 4 3 2\nendian: little\n"
+                             "encoding: gz\ndatafile: det.raw.gz\nbyte skip: 7\n"));
+  expect_pattern(v, VoxelType::F32, 24);
+}
+
+TEST_F(VolumeReaders, NrrdFourDimensionalWithSingleton) {
+  const std::string hdr =
+      "NRRD0004\r\ntype: uint8\r\ndimension: 4\r\nsizes: 1 4 3 2\r\nencoding: raw\r\n"
+      "kinds: scalar domain domain domain\r\nspace: RAS\r\n"
+      "space directions: none (0,-1,0) (2,0,0) (0,0,3)\r\nspace origin: (1,2,3)\r\n\r\n";
+  Bytes file(hdr.begin(), hdr.end());
+  const Bytes d = pattern_bytes(VoxelType::U8, 24, false);
+  file.insert(file.end(), d.begin(), d.end());
+  const Volume v = isc::read_volume(write("four.nrrd", file));
+  EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+  expect_pattern(v, VoxelType::U8, 24);
+  const double m[3][4] = {{0, 2, 0, 1}, {-1, 0, 0, 2}, {0, 0, 3, 3}};
+  expect_affine(v.affine, m);
+}
+
+TEST_F(VolumeReaders, NrrdErrors) {
+  const std::string base = "type: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n";
+  const Bytes d = pattern_bytes(VoxelType::U8, 24, false);
+  auto attached = [&](const std::string& name, const std::string& header, const Bytes& data) {
+    Bytes f(header.begin(), header.end());
+    f.insert(f.end(), data.begin(), data.end());
+    return write(name, f);
+  };
+  EXPECT_VOLUME_ERROR(attached("magic.nrrd", "NRRD9\n" + base + "\n", d), ErrorCode::VolumeFormat, "magic.nrrd",
+                      "magic");
+  EXPECT_VOLUME_ERROR(attached("enc.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: bzip2\n\n", d),
+                      ErrorCode::VolumeHeader, "enc.nrrd", "'encoding'", "bzip2");
+  EXPECT_VOLUME_ERROR(attached("ascii.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: ascii\n\n", d),
+                      ErrorCode::VolumeHeader, "ascii.nrrd", "'encoding'");
+  EXPECT_VOLUME_ERROR(attached("nosizes.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "nosizes.nrrd", "'sizes'", "missing");
+  EXPECT_VOLUME_ERROR(attached("notype.nrrd", "NRRD0004\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "notype.nrrd", "'type'", "missing");
+  EXPECT_VOLUME_ERROR(attached("i64.nrrd", "NRRD0004\ntype: int64\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "i64.nrrd", "'type'", "64-bit");
+  EXPECT_VOLUME_ERROR(attached("block.nrrd", "NRRD0004\ntype: block\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "block.nrrd", "'type'");
+  EXPECT_VOLUME_ERROR(attached("noendian.nrrd", "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 1\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "noendian.nrrd", "'endian'");
+  EXPECT_VOLUME_ERROR(attached("size0.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 0 2\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "size0.nrrd", "'sizes'");
+  EXPECT_VOLUME_ERROR(attached("sizebig.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 40000 3 2\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "sizebig.nrrd", "'sizes'", "32768");
+  EXPECT_VOLUME_ERROR(attached("toomany.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 32768 32768 32768\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "toomany.nrrd", "'sizes'", "2^34");
+  EXPECT_VOLUME_ERROR(attached("count.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "count.nrrd", "'sizes'");
+  EXPECT_VOLUME_ERROR(attached("dim5.nrrd", "NRRD0004\ntype: uint8\ndimension: 5\nsizes: 1 1 4 3 2\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "dim5.nrrd", "'dimension'");
+  EXPECT_VOLUME_ERROR(attached("vec.nrrd", "NRRD0004\ntype: uint8\ndimension: 4\nsizes: 3 4 3 2\nencoding: raw\n\n", d),
+                      ErrorCode::VolumeHeader, "vec.nrrd", "'sizes'");
+  EXPECT_VOLUME_ERROR(attached("dirs.nrrd", "NRRD0004\n" + base + "space: RAS\nspace directions: (1,0,0) (0,1,0)\n\n", d),
+                      ErrorCode::VolumeHeader, "dirs.nrrd", "'space directions'");
+  EXPECT_VOLUME_ERROR(attached("dirs2.nrrd", "NRRD0004\n" + base + "space: RAS\nspace directions: (1,0,0) (0,1,0) (0,0,x)\n\n", d),
+                      ErrorCode::VolumeHeader, "dirs2.nrrd", "'space directions'");
+  EXPECT_VOLUME_ERROR(attached("sing.nrrd", "NRRD0004\n" + base + "space: RAS\nspace directions: (1,0,0) (2,0,0) (0,0,1)\n\n", d),
+                      ErrorCode::VolumeHeader, "sing.nrrd", "'space directions'", "singular");
+  EXPECT_VOLUME_ERROR(attached("space.nrrd", "NRRD0004\n" + base + "space: RAST\n\n", d), ErrorCode::VolumeHeader,
+                      "space.nrrd", "'space'");
+  EXPECT_VOLUME_ERROR(attached("origin.nrrd", "NRRD0004\n" + base + "space: LPS\nspace origin: (1,2)\n\n", d),
+                      ErrorCode::VolumeHeader, "origin.nrrd", "'space origin'");
+  EXPECT_VOLUME_ERROR(attached("dup.nrrd", "NRRD0004\n" + base + "sizes: 4 3 2\n\n", d), ErrorCode::VolumeHeader,
+                      "dup.nrrd", "'sizes'", "twice");
+  EXPECT_VOLUME_ERROR(attached("junk.nrrd", "NRRD0004\n" + base + "this is not a field\n\n", d),
+                      ErrorCode::VolumeHeader, "junk.nrrd", "line 6");
+  EXPECT_VOLUME_ERROR(attached("skip.nrrd", "NRRD0004\n" + base + "byte skip: -2\n\n", d), ErrorCode::VolumeHeader,
+                      "skip.nrrd", "'byte skip'");
+  EXPECT_VOLUME_ERROR(attached("gzskip.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: gzip\nbyte skip: -1\n\n", gzip(d)),
+                      ErrorCode::VolumeHeader, "gzskip.nrrd", "'byte skip'");
+  // Data problems.
+  EXPECT_VOLUME_ERROR(attached("trunc.nrrd", "NRRD0004\n" + base + "\n", Bytes(d.begin(), d.end() - 1)),
+                      ErrorCode::VolumeData, "trunc.nrrd", "truncated", "24");
+  EXPECT_VOLUME_ERROR(attached("noblank.nrrd", "NRRD0004\n" + base, {}), ErrorCode::VolumeHeader, "noblank.nrrd",
+                      "'data file'");
+  Bytes bad = gzip(d);
+  for (size_t i = 10; i < bad.size(); ++i) bad[i] ^= 0x5A;
+  EXPECT_VOLUME_ERROR(attached("badgz.nrrd", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: gzip\n\n", bad),
+                      ErrorCode::VolumeData, "badgz.nrrd");
+  const Bytes big = gzip(pattern_bytes(VoxelType::U16, 4000, false));
+  EXPECT_VOLUME_ERROR(attached("cutgz.nrrd", "NRRD0004\ntype: uint16\nendian: little\ndimension: 3\nsizes: 40 10 10\nencoding: gzip\n\n",
+                               Bytes(big.begin(), big.begin() + long(big.size() / 2))),
+                      ErrorCode::VolumeData, "cutgz.nrrd", "truncated");
+  EXPECT_VOLUME_ERROR(write("nodata.nhdr", "NRRD0004\n" + base + "data file: nowhere.raw\n"), ErrorCode::Io,
+                      "nowhere.raw");
+  EXPECT_VOLUME_ERROR(write("list.nhdr", "NRRD0004\n" + base + "data file: LIST\na.raw\n"), ErrorCode::VolumeHeader,
+                      "list.nhdr", "'data file'");
+  write("short.raw", Bytes(5, 0));
+  EXPECT_VOLUME_ERROR(write("linesk.nhdr", "NRRD0004\n" + base + "data file: short.raw\nline skip: 3\n"),
+                      ErrorCode::VolumeData, "short.raw", "'line skip'");
+}
+
+// ================================================================ MetaImage
+
+std::string met_type(VoxelType t) {
+  switch (t) {
+    case VoxelType::U8: return "MET_UCHAR";
+    case VoxelType::I8: return "MET_CHAR";
+    case VoxelType::U16: return "MET_USHORT";
+    case VoxelType::I16: return "MET_SHORT";
+    case VoxelType::U32: return "MET_UINT";
+    case VoxelType::I32: return "MET_INT";
+    case VoxelType::F32: return "MET_FLOAT";
+    case VoxelType::F64: return "MET_DOUBLE";
+  }
+  return "";
+}
+
+TEST_F(VolumeReaders, MetaImageAllTypes) {
+  for (int mode = 0; mode < 3; ++mode) {  // 0 raw, 1 zlib with size, 2 zlib without size
+    for (bool big : {false, true}) {
+      for (VoxelType t : kAllTypes) {
+        const Bytes raw = pattern_bytes(t, 24, big);
+        const Bytes data = mode ? zlib(raw) : raw;
+        std::string hdr = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = " +
+                          std::string(big ? "True" : "False") + "\nCompressedData = " + (mode ? "True" : "False") +
+                          "\n" + (mode == 1 ? "CompressedDataSize = " + std::to_string(data.size()) + "\n" : "") +
+                          "TransformMatrix = 0 1 0 -1 0 0 0 0 1\nOffset = 1 2 3\nCenterOfRotation = 0 0 0\n"
+                          "ElementSpacing = 0.5 2 3\nDimSize = 4 3 2\nElementType = " + met_type(t) +
+                          "\nElementDataFile = LOCAL\n";
+        Bytes file(hdr.begin(), hdr.end());
+        file.insert(file.end(), data.begin(), data.end());
+        const std::string name = "m_" + std::to_string(mode) + isc::voxel_type_name(t) + (big ? "_be" : "_le");
+        SCOPED_TRACE(name);
+        const Volume v = isc::read_volume(write(name + ".mha", file));
+        EXPECT_EQ(v.format, "metaimage");
+        EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+        expect_pattern(v, t, 24);
+        // Axis i's direction is TransformMatrix[3i..3i+2] (ITK's convention).
+        const double m[3][4] = {{0, -2, 0, 1}, {0.5, 0, 0, 2}, {0, 0, 3, 3}};
+        expect_affine(v.affine, m);
+      }
+    }
+  }
+}
+
+TEST_F(VolumeReaders, MetaImageDetached) {
+  Bytes data(16, 0x77);  // HeaderSize = 16 bytes to skip
+  const Bytes vox = pattern_bytes(VoxelType::U16, 24, false);
+  data.insert(data.end(), vox.begin(), vox.end());
+  write("sub dir.raw", data);
+  Volume v = isc::read_volume(write("det.mhd",
+                                    "NDims = 3\r\nDimSize = 4 3 2\r\nElementType = MET_USHORT\r\nHeaderSize = 16\r\n"
+                                    "Position = -1 -2 -3\r\nElementSize = 1 1 1\r\nModality = MET_MOD_CT\r\n"
+                                    "DistanceUnits = mm\r\nElementDataFile = sub dir.raw\r\n"));
+  expect_pattern(v, VoxelType::U16, 24);
+  EXPECT_EQ(v.modality, "CT");
+  EXPECT_EQ(v.units, "mm");
+  const double m[3][4] = {{1, 0, 0, -1}, {0, 1, 0, -2}, {0, 0, 1, -3}};
+  expect_affine(v.affine, m);
+  // HeaderSize = -1: data at the end.
+  v = isc::read_volume(write("end.mhd", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_USHORT\nHeaderSize = -1\n"
+                                        "ElementDataFile = sub dir.raw\n"));
+  expect_pattern(v, VoxelType::U16, 24);
+  // 2-D image.
+  write("two.raw", pattern_bytes(VoxelType::U8, 12, false));
+  v = isc::read_volume(write("two.mhd", "NDims = 2\nDimSize = 4 3\nElementSpacing = 2 3\nElementType = MET_UCHAR\n"
+                                        "ElementDataFile = two.raw\n"));
+  EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 1}));
+  const double m2[3][4] = {{2, 0, 0, 0}, {0, 3, 0, 0}, {0, 0, 1, 0}};
+  expect_affine(v.affine, m2);
+}
+
+TEST_F(VolumeReaders, MetaImageErrors) {
+  const std::string body = "DimSize = 4 3 2\nElementType = MET_UCHAR\n";
+  const Bytes d = pattern_bytes(VoxelType::U8, 24, false);
+  auto mha = [&](const std::string& name, const std::string& header, const Bytes& data) {
+    Bytes f(header.begin(), header.end());
+    f.insert(f.end(), data.begin(), data.end());
+    return write(name, f);
+  };
+  EXPECT_VOLUME_ERROR(mha("notmeta.mha", "hello world\n", d), ErrorCode::VolumeFormat, "notmeta.mha");
+  EXPECT_VOLUME_ERROR(mha("nondims.mha", body + "ElementDataFile = LOCAL\n", d), ErrorCode::VolumeFormat,
+                      "nondims.mha", "'NDims'");
+  EXPECT_VOLUME_ERROR(mha("noedf.mha", "NDims = 3\n" + body, {}), ErrorCode::VolumeHeader, "noedf.mha",
+                      "'ElementDataFile'");
+  EXPECT_VOLUME_ERROR(mha("nodim.mha", "NDims = 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "nodim.mha", "'DimSize'");
+  EXPECT_VOLUME_ERROR(mha("type.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_LONG_LONG\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "type.mha", "'ElementType'", "MET_LONG_LONG");
+  EXPECT_VOLUME_ERROR(mha("dim0.mha", "NDims = 3\nDimSize = 4 0 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "dim0.mha", "'DimSize'");
+  EXPECT_VOLUME_ERROR(mha("dimbig.mha", "NDims = 3\nDimSize = 4 99999 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "dimbig.mha", "'DimSize'");
+  EXPECT_VOLUME_ERROR(mha("dimcount.mha", "NDims = 3\nDimSize = 4 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "dimcount.mha", "'DimSize'");
+  EXPECT_VOLUME_ERROR(mha("ndims.mha", "NDims = 7\n" + body + "ElementDataFile = LOCAL\n", d), ErrorCode::VolumeHeader,
+                      "ndims.mha", "'NDims'");
+  EXPECT_VOLUME_ERROR(mha("chan.mha", "NDims = 3\n" + body + "ElementNumberOfChannels = 3\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "chan.mha", "'ElementNumberOfChannels'");
+  EXPECT_VOLUME_ERROR(mha("ascii.mha", "NDims = 3\n" + body + "BinaryData = False\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "ascii.mha", "'BinaryData'");
+  EXPECT_VOLUME_ERROR(mha("msb.mha", "NDims = 3\n" + body + "BinaryDataByteOrderMSB = maybe\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "msb.mha", "'BinaryDataByteOrderMSB'");
+  EXPECT_VOLUME_ERROR(mha("spacing.mha", "NDims = 3\n" + body + "ElementSpacing = 1 x 1\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "spacing.mha", "'ElementSpacing'");
+  EXPECT_VOLUME_ERROR(mha("tm.mha", "NDims = 3\n" + body + "TransformMatrix = 1 0 0 1\nElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "tm.mha", "'TransformMatrix'");
+  EXPECT_VOLUME_ERROR(mha("obj.mha", "ObjectType = Mesh\nNDims = 3\n" + body + "ElementDataFile = LOCAL\n", d),
+                      ErrorCode::VolumeHeader, "obj.mha", "'ObjectType'");
+  EXPECT_VOLUME_ERROR(mha("trunc.mha", "NDims = 3\n" + body + "ElementDataFile = LOCAL\n", Bytes(d.begin(), d.end() - 3)),
+                      ErrorCode::VolumeData, "trunc.mha", "truncated", "24");
+  const Bytes z = zlib(d);
+  EXPECT_VOLUME_ERROR(mha("cds.mha", "NDims = 3\n" + body + "CompressedData = True\nCompressedDataSize = 9999\nElementDataFile = LOCAL\n", z),
+                      ErrorCode::VolumeData, "cds.mha", "'CompressedDataSize'");
+  Bytes badz = z;
+  for (size_t i = 2; i < badz.size(); ++i) badz[i] ^= 0xA5;
+  EXPECT_VOLUME_ERROR(mha("badz.mha", "NDims = 3\n" + body + "CompressedData = True\nElementDataFile = LOCAL\n", badz),
+                      ErrorCode::VolumeData, "badz.mha");
+  const Bytes z2 = zlib(pattern_bytes(VoxelType::U8, 24, false));
+  EXPECT_VOLUME_ERROR(mha("cutz.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n",
+                          Bytes(z2.begin(), z2.begin() + 6)),
+                      ErrorCode::VolumeData, "cutz.mha", "truncated");
+  EXPECT_VOLUME_ERROR(mha("list.mhd", "NDims = 3\n" + body + "ElementDataFile = LIST\n", {}), ErrorCode::VolumeHeader,
+                      "list.mhd", "'ElementDataFile'");
+  EXPECT_VOLUME_ERROR(mha("gone.mhd", "NDims = 3\n" + body + "ElementDataFile = gone.raw\n", {}), ErrorCode::Io,
+                      "gone.raw");
+}
+
+// ================================================================ VTI
+
+std::string vtk_type_name(VoxelType t) {
+  switch (t) {
+    case VoxelType::U8: return "UInt8";
+    case VoxelType::I8: return "Int8";
+    case VoxelType::U16: return "UInt16";
+    case VoxelType::I16: return "Int16";
+    case VoxelType::U32: return "UInt32";
+    case VoxelType::I32: return "Int32";
+    case VoxelType::F32: return "Float32";
+    case VoxelType::F64: return "Float64";
+  }
+  return "";
+}
+
+struct Vti {
+  std::string byte_order = "LittleEndian";
+  std::string header_type = "UInt32";
+  std::string compressor;
+  std::string extent = "0 3 0 2 0 1";
+  std::string piece_extent;  // defaults to extent
+  std::string image_extra = "Origin=\"0 0 0\" Spacing=\"1 1 1\"";
+  std::string scalars;
+  std::vector<std::string> arrays;  // full <DataArray ...>...</DataArray> elements
+  std::string appended_encoding;    // empty: no AppendedData
+  std::string appended;             // bytes after '_'
+
+  std::string text() const {
+    std::string s = "<?xml version=\"1.0\"?>\n<!-- synthetic test file -->\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"" +
+                    byte_order + "\" header_type=\"" + header_type + "\"" +
+                    (compressor.empty() ? "" : " compressor=\"" + compressor + "\"") + ">\n  <ImageData WholeExtent=\"" +
+                    extent + "\" " + image_extra + ">\n  <Piece Extent=\"" +
+                    (piece_extent.empty() ? extent : piece_extent) + "\">\n    <PointData" +
+                    (scalars.empty() ? "" : " Scalars=\"" + scalars + "\"") + ">\n";
+    for (const std::string& a : arrays) s += "      " + a + "\n";
+    s += "    </PointData>\n    <CellData>\n    </CellData>\n  </Piece>\n  </ImageData>\n";
+    if (!appended_encoding.empty()) s += "  <AppendedData encoding=\"" + appended_encoding + "\">\n   _" + appended + "\n  </AppendedData>\n";
+    return s + "</VTKFile>\n";
+  }
+};
+
+// VTK's binary layouts: [nbytes] data, or [nblocks bsize last csize...] blocks.
+Bytes vtk_word(uint64_t v, bool u64, bool big) {
+  Bytes b;
+  if (u64) put<uint64_t>(b, 0, v, big);
+  else put<uint32_t>(b, 0, uint32_t(v), big);
+  return b;
+}
+void append(Bytes& a, const Bytes& b) { a.insert(a.end(), b.begin(), b.end()); }
+
+struct VtkBinary {
+  Bytes header, body;
+};
+VtkBinary vtk_binary(const Bytes& data, bool compressed, bool u64, bool big, size_t block = 10) {
+  VtkBinary r;
+  if (!compressed) {
+    r.header = vtk_word(data.size(), u64, big);
+    r.body = data;
+    return r;
+  }
+  const size_t nblocks = (data.size() + block - 1) / block;
+  std::vector<Bytes> blocks;
+  for (size_t i = 0; i < nblocks; ++i) {
+    const size_t n = std::min(block, data.size() - i * block);
+    blocks.push_back(zlib(Bytes(data.begin() + long(i * block), data.begin() + long(i * block + n))));
+  }
+  append(r.header, vtk_word(nblocks, u64, big));
+  append(r.header, vtk_word(block, u64, big));
+  append(r.header, vtk_word(data.size() % block, u64, big));
+  for (const Bytes& b : blocks) append(r.header, vtk_word(b.size(), u64, big));
+  for (const Bytes& b : blocks) append(r.body, b);
+  return r;
+}
+
+TEST_F(VolumeReaders, VtiBinaryAllTypes) {
+  int n = 0;
+  for (bool compressed : {false, true}) {
+    for (bool u64 : {false, true}) {
+      for (bool big : {false, true}) {
+        for (VoxelType t : kAllTypes) {
+          const Bytes data = pattern_bytes(t, 24, big);
+          const VtkBinary b = vtk_binary(data, compressed, u64, big);
+          Vti v;
+          v.byte_order = big ? "BigEndian" : "LittleEndian";
+          v.header_type = u64 ? "UInt64" : "UInt32";
+          if (compressed) v.compressor = "vtkZLibDataCompressor";
+          v.scalars = "values";
+          // VTK encodes the header on its own for compressed data; both ways must work.
+          Bytes all = b.header;
+          append(all, b.body);
+          const std::string payload = (compressed || n % 2) ? base64(b.header) + base64(b.body) : base64(all);
+          v.arrays = {"<DataArray type=\"Float32\" Name=\"other\" format=\"ascii\">1 2 3</DataArray>",
+                      "<DataArray type=\"" + vtk_type_name(t) + "\" Name=\"values\" format=\"binary\">\n        " +
+                          payload + "\n      </DataArray>"};
+          const std::string name = "v" + std::to_string(n++) + "_" + isc::voxel_type_name(t) + ".vti";
+          SCOPED_TRACE(name);
+          const Volume vol = isc::read_volume(write(name, v.text()));
+          EXPECT_EQ(vol.format, "vti");
+          EXPECT_EQ(vol.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+          expect_pattern(vol, t, 24);
+        }
+      }
+    }
+  }
+}
+
+TEST_F(VolumeReaders, VtiAscii) {
+  for (VoxelType t : kAllTypes) {
+    std::ostringstream os;
+    os.precision(17);
+    for (size_t i = 0; i < 24; ++i) os << pattern(t, i) << (i % 7 == 6 ? "\n" : " ");
+    Vti v;
+    v.arrays = {"<DataArray type=\"" + vtk_type_name(t) + "\" Name=\"a\" NumberOfComponents=\"1\" format=\"ascii\">\n" +
+                os.str() + "</DataArray>"};
+    const std::string name = std::string("ascii_") + isc::voxel_type_name(t) + ".vti";
+    SCOPED_TRACE(name);
+    const Volume vol = isc::read_volume(write(name, v.text()));
+    if (t == VoxelType::F32) {
+      for (size_t i = 0; i < 24; ++i) EXPECT_EQ(vol.value(i), double(float(pattern(t, i))));
+    } else {
+      expect_pattern(vol, t, 24);
+    }
+  }
+}
+
+TEST_F(VolumeReaders, VtiAppended) {
+  for (bool compressed : {false, true}) {
+    // Raw appended: the wanted array is second, at a non-zero offset.
+    const Bytes first = pattern_bytes(VoxelType::U8, 24, false);
+    const Bytes data = pattern_bytes(VoxelType::I32, 24, false);
+    const VtkBinary a = vtk_binary(first, compressed, true, false);
+    const VtkBinary b = vtk_binary(data, compressed, true, false, 32);
+    Bytes blob = a.header;
+    append(blob, a.body);
+    const size_t off = blob.size();
+    append(blob, b.header);
+    append(blob, b.body);
+    Vti v;
+    v.header_type = "UInt64";
+    if (compressed) v.compressor = "vtkZLibDataCompressor";
+    v.scalars = "second";
+    v.arrays = {"<DataArray type=\"UInt8\" Name=\"first\" format=\"appended\" offset=\"0\"/>",
+                "<DataArray type=\"Int32\" Name=\"second\" format=\"appended\" offset=\"" + std::to_string(off) + "\"/>"};
+    v.appended_encoding = "raw";
+    v.appended = std::string(blob.begin(), blob.end());
+    Volume vol = isc::read_volume(write(compressed ? "app_raw_z.vti" : "app_raw.vti", v.text()));
+    expect_pattern(vol, VoxelType::I32, 24);
+    // Base64 appended: offsets count encoded characters.
+    std::string enc;
+    size_t off64 = 0;
+    if (compressed) {
+      enc = base64(a.header) + base64(a.body);
+      off64 = enc.size();
+      enc += base64(b.header) + base64(b.body);
+    } else {
+      Bytes fa = a.header;
+      append(fa, a.body);
+      Bytes fb = b.header;
+      append(fb, b.body);
+      enc = base64(fa);
+      off64 = enc.size();
+      enc += base64(fb);
+    }
+    v.arrays[1] = "<DataArray type=\"Int32\" Name=\"second\" format=\"appended\" offset=\"" + std::to_string(off64) + "\"/>";
+    v.appended_encoding = "base64";
+    v.appended = enc;
+    vol = isc::read_volume(write(compressed ? "app_b64_z.vti" : "app_b64.vti", v.text()));
+    expect_pattern(vol, VoxelType::I32, 24);
+  }
+}
+
+TEST_F(VolumeReaders, VtiGeometry) {
+  Vti v;
+  v.extent = "2 5 -1 1 10 11";
+  v.image_extra = "Origin=\"1 2 3\" Spacing=\"0.5 2 4\" Direction=\"0 -1 0 1 0 0 0 0 1\"";
+  const Bytes data = pattern_bytes(VoxelType::F64, 24, false);
+  Bytes all = vtk_word(data.size(), false, false);
+  append(all, data);
+  v.arrays = {"<DataArray type='Float64' Name='d' format='binary'>" + base64(all) + "</DataArray>"};
+  const Volume vol = isc::read_volume(write("geom.vti", v.text()));
+  expect_pattern(vol, VoxelType::F64, 24);
+  // world = Origin + Direction * (Spacing .* (ijk + extent start)).
+  const double m[3][4] = {{0, -2, 0, 1 - 2 * -1.0}, {0.5, 0, 0, 2 + 0.5 * 2}, {0, 0, 4, 3 + 4 * 10}};
+  expect_affine(vol.affine, m);
+}
+
+TEST_F(VolumeReaders, VtiErrors) {
+  const Bytes data = pattern_bytes(VoxelType::I16, 24, false);
+  Bytes all = vtk_word(data.size(), false, false);
+  append(all, data);
+  const std::string good_array = "<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(all) + "</DataArray>";
+  auto with = [&](const std::function<void(Vti&)>& edit) {
+    Vti v;
+    v.arrays = {good_array};
+    edit(v);
+    return v.text();
+  };
+  EXPECT_VOLUME_ERROR(write("notvtk.vti", "<?xml version=\"1.0\"?><foo/>"), ErrorCode::VolumeFormat, "notvtk.vti",
+                      "VTKFile");
+  {
+    std::string s = with([](Vti&) {});
+    s.replace(s.find("type=\"ImageData\""), 16, "type=\"PolyData\"");
+    EXPECT_VOLUME_ERROR(write("poly.vti", s), ErrorCode::VolumeHeader, "poly.vti", "'type'", "PolyData");
+  }
+  EXPECT_VOLUME_ERROR(write("bo.vti", with([](Vti& v) { v.byte_order = "Middle"; })), ErrorCode::VolumeHeader,
+                      "bo.vti", "'byte_order'");
+  EXPECT_VOLUME_ERROR(write("ht.vti", with([](Vti& v) { v.header_type = "UInt16"; })), ErrorCode::VolumeHeader,
+                      "ht.vti", "'header_type'");
+  EXPECT_VOLUME_ERROR(write("lz4.vti", with([](Vti& v) { v.compressor = "vtkLZ4DataCompressor"; })),
+                      ErrorCode::VolumeHeader, "lz4.vti", "'compressor'");
+  EXPECT_VOLUME_ERROR(write("ext.vti", with([](Vti& v) { v.extent = "0 3 0 2"; })), ErrorCode::VolumeHeader,
+                      "ext.vti", "'WholeExtent'");
+  EXPECT_VOLUME_ERROR(write("ext0.vti", with([](Vti& v) { v.extent = "0 3 2 1 0 1"; v.piece_extent = v.extent; })),
+                      ErrorCode::VolumeHeader, "ext0.vti", "'WholeExtent'");
+  EXPECT_VOLUME_ERROR(write("extbig.vti", with([](Vti& v) { v.extent = "0 40000 0 2 0 1"; v.piece_extent = v.extent; })),
+                      ErrorCode::VolumeHeader, "extbig.vti", "'WholeExtent'", "32768");
+  EXPECT_VOLUME_ERROR(write("piece.vti", with([](Vti& v) { v.piece_extent = "0 1 0 2 0 1"; })),
+                      ErrorCode::VolumeHeader, "piece.vti", "'Extent'");
+  EXPECT_VOLUME_ERROR(write("spacing.vti", with([](Vti& v) { v.image_extra = "Spacing=\"1 1\""; })),
+                      ErrorCode::VolumeHeader, "spacing.vti", "'Spacing'");
+  EXPECT_VOLUME_ERROR(write("sing.vti", with([](Vti& v) { v.image_extra = "Spacing=\"1 0 1\""; })),
+                      ErrorCode::VolumeHeader, "sing.vti", "'Spacing'", "singular");
+  EXPECT_VOLUME_ERROR(write("noarr.vti", with([](Vti& v) { v.arrays.clear(); })), ErrorCode::VolumeHeader,
+                      "noarr.vti", "DataArray");
+  EXPECT_VOLUME_ERROR(write("scal.vti", with([](Vti& v) { v.scalars = "nope"; })), ErrorCode::VolumeHeader,
+                      "scal.vti", "'Scalars'", "nope");
+  EXPECT_VOLUME_ERROR(write("i64.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int64\" Name=\"s\" format=\"ascii\">1</DataArray>"}; })),
+                      ErrorCode::VolumeHeader, "i64.vti", "'type'", "Int64");
+  EXPECT_VOLUME_ERROR(write("comp.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray>"}; })),
+                      ErrorCode::VolumeHeader, "comp.vti", "'NumberOfComponents'");
+  EXPECT_VOLUME_ERROR(write("fmt.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"hex\">AAAA</DataArray>"}; })),
+                      ErrorCode::VolumeHeader, "fmt.vti", "'format'");
+  EXPECT_VOLUME_ERROR(write("b64.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">AAAA*AAA</DataArray>"}; })),
+                      ErrorCode::VolumeData, "b64.vti", "base64", "'*'");
+  {
+    Bytes wrong = vtk_word(data.size() + 2, false, false);
+    append(wrong, data);
+    EXPECT_VOLUME_ERROR(write("nbytes.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(wrong) + "</DataArray>"}; })),
+                        ErrorCode::VolumeData, "nbytes.vti", "50", "48");
+    const Bytes cut(all.begin(), all.end() - 4);
+    EXPECT_VOLUME_ERROR(write("cut.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(cut) + "</DataArray>"}; })),
+                        ErrorCode::VolumeData, "cut.vti", "truncated");
+  }
+  {
+    // Compressed: a corrupt block, and blocks missing.
+    VtkBinary b = vtk_binary(data, true, false, false);
+    Bytes body = b.body;
+    for (size_t i = 3; i < body.size(); i += 5) body[i] ^= 0x3C;
+    EXPECT_VOLUME_ERROR(write("badblock.vti", with([&](Vti& v) {
+                          v.compressor = "vtkZLibDataCompressor";
+                          v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(b.header) + base64(body) + "</DataArray>"};
+                        })),
+                        ErrorCode::VolumeData, "badblock.vti", "block");
+    EXPECT_VOLUME_ERROR(write("noblocks.vti", with([&](Vti& v) {
+                          v.compressor = "vtkZLibDataCompressor";
+                          v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(b.header) + "</DataArray>"};
+                        })),
+                        ErrorCode::VolumeData, "noblocks.vti", "truncated");
+    Bytes hdr = b.header;
+    put<uint32_t>(hdr, 0, 1000000, false);  // absurd block count
+    EXPECT_VOLUME_ERROR(write("nblocks.vti", with([&](Vti& v) {
+                          v.compressor = "vtkZLibDataCompressor";
+                          v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(hdr) + base64(b.body) + "</DataArray>"};
+                        })),
+                        ErrorCode::VolumeData, "nblocks.vti", "blocks");
+  }
+  EXPECT_VOLUME_ERROR(write("asciicount.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"ascii\">1 2 3</DataArray>"}; })),
+                      ErrorCode::VolumeData, "asciicount.vti", "3 values", "24");
+  {
+    std::string vals;
+    for (int i = 0; i < 23; ++i) vals += "1 ";
+    vals += "70000";
+    EXPECT_VOLUME_ERROR(write("asciirange.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"ascii\">" + vals + "</DataArray>"}; })),
+                        ErrorCode::VolumeData, "asciirange.vti", "'70000'");
+  }
+  EXPECT_VOLUME_ERROR(write("noapp.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"appended\" offset=\"0\"/>"}; })),
+                      ErrorCode::VolumeHeader, "noapp.vti", "AppendedData");
+  EXPECT_VOLUME_ERROR(write("appoff.vti", with([&](Vti& v) {
+                        v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"appended\" offset=\"99999\"/>"};
+                        v.appended_encoding = "raw";
+                        v.appended = std::string(all.begin(), all.end());
+                      })),
+                      ErrorCode::VolumeData, "appoff.vti", "'offset'");
+  EXPECT_VOLUME_ERROR(write("appenc.vti", with([&](Vti& v) {
+                        v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"appended\" offset=\"0\"/>"};
+                        v.appended_encoding = "hex";
+                        v.appended = "00";
+                      })),
+                      ErrorCode::VolumeHeader, "appenc.vti", "'encoding'");
+  {
+    std::string s = with([](Vti&) {});
+    const size_t p = s.find("  </ImageData>");
+    s.insert(p, "  <Piece Extent=\"0 3 0 2 0 1\"></Piece>\n");
+    EXPECT_VOLUME_ERROR(write("pieces.vti", s), ErrorCode::VolumeHeader, "pieces.vti", "Piece");
+  }
+  EXPECT_VOLUME_ERROR(write("xml.vti", "<VTKFile type=\"ImageData\"><ImageData WholeExtent=\"0 1 0 1 0 1\"></Piece>"),
+                      ErrorCode::VolumeHeader, "xml.vti", "malformed XML");
+  EXPECT_VOLUME_ERROR(write("xml2.vti", "<VTKFile type=\"ImageData\" byte_order=LittleEndian>"),
+                      ErrorCode::VolumeHeader, "xml2.vti", "'byte_order'");
+}
+
+// ================================================================ raw + dispatch
+
+TEST_F(VolumeReaders, Raw) {
+  for (bool big : {false, true}) {
+    for (VoxelType t : kAllTypes) {
+      Bytes b(13, 0xAB);
+      append(b, pattern_bytes(t, 24, big));
+      b.push_back(0);  // trailing bytes are allowed
+      VolumeReadOptions o;
+      o.raw = RawLayout{{4, 3, 2}, t, {0.5, 1, 2}, big ? Endian::Big : Endian::Little, 13};
+      // The raw layout wins over the .nii extension.
+      const Volume v = isc::read_volume(write(std::string("raw_") + isc::voxel_type_name(t) + ".nii", b), o);
+      expect_pattern(v, t, 24);
+      EXPECT_EQ(v.format, "raw");
+      const double m[3][4] = {{0.5, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 2, 0}};
+      expect_affine(v.affine, m);
+    }
+  }
+}
+
+TEST_F(VolumeReaders, RawErrors) {
+  const std::string p = write("small.raw", Bytes(100, 1));
+  VolumeReadOptions o;
+  o.raw = RawLayout{{10, 10, 1}, VoxelType::U16, {1, 1, 1}, Endian::Little, 0};
+  expect_error([&] { isc::read_volume(p, o); }, ErrorCode::VolumeData, {"small.raw", "100", "200"});
+  o.raw->type = VoxelType::U8;
+  o.raw->offset = 1;
+  expect_error([&] { isc::read_volume(p, o); }, ErrorCode::VolumeData, {"small.raw", "101"});
+  o.raw->offset = 0;
+  o.raw->dims = {10, 0, 1};
+  expect_error([&] { isc::read_volume(p, o); }, ErrorCode::InvalidArgument, {"small.raw", "'dims[1]'"});
+  o.raw->dims = {40000, 1, 1};
+  expect_error([&] { isc::read_volume(p, o); }, ErrorCode::InvalidArgument, {"small.raw", "'dims[0]'"});
+  o.raw->dims = {32768, 32768, 32768};
+  expect_error([&] { isc::read_volume(p, o); }, ErrorCode::InvalidArgument, {"small.raw", "2^34"});
+  o.raw->dims = {10, 10, 1};
+  o.raw->spacing = {1, 0, 1};
+  expect_error([&] { isc::read_volume(p, o); }, ErrorCode::InvalidArgument, {"small.raw", "'spacing[1]'"});
+  o.raw->spacing = {1, 1, 1};
+  expect_error([&] { isc::read_volume(dir_ + "/absent.raw", o); }, ErrorCode::Io, {"absent.raw"});
+}
+
+TEST_F(VolumeReaders, DispatchBySniffing) {
+  // Unknown extensions: the contents decide.
+  Nii n;
+  Volume v = isc::read_volume(write("nifti.dat", n.file(VoxelType::U8)));
+  EXPECT_EQ(v.format, "nifti");
+  v = isc::read_volume(write("nifti_gz.bin", gzip(n.file(VoxelType::U8))));
+  EXPECT_EQ(v.format, "nifti");
+  v = isc::read_volume(write("plain.NII", n.file(VoxelType::U8)));  // extension case
+  EXPECT_EQ(v.format, "nifti");
+  const std::string nh = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n\n";
+  Bytes f(nh.begin(), nh.end());
+  append(f, pattern_bytes(VoxelType::U8, 24, false));
+  v = isc::read_volume(write("nrrd.data", f));
+  EXPECT_EQ(v.format, "nrrd");
+  EXPECT_VOLUME_ERROR(write("mystery.xyz", "just some text\n"), ErrorCode::VolumeFormat, "mystery.xyz", "unknown");
+  EXPECT_VOLUME_ERROR(write("empty.nii", Bytes{}), ErrorCode::VolumeFormat, "empty.nii");
+  // Mismatch between extension and contents.
+  EXPECT_VOLUME_ERROR(write("nrrd_as.nii", f), ErrorCode::VolumeFormat, "nrrd_as.nii");
+  EXPECT_VOLUME_ERROR(write("nii_as.nrrd", n.file(VoxelType::U8)), ErrorCode::VolumeFormat, "nii_as.nrrd", "magic");
+  EXPECT_VOLUME_ERROR(write("nii_as.vti", n.file(VoxelType::U8)), ErrorCode::VolumeFormat, "nii_as.vti");
+  EXPECT_VOLUME_ERROR(write("nii_as.mha", n.file(VoxelType::U8)), ErrorCode::VolumeFormat, "nii_as.mha");
+}
+
+#ifndef ISC_VOLUME_FUZZ_ITERATIONS
+#define ISC_VOLUME_FUZZ_ITERATIONS 250  // per seed file; raise for a longer local run
+#endif
+// Random corruptions of small valid files of every format and encoding: the
+// readers must either succeed or throw isc::Error (never crash, hang, throw
+// anything else or allocate without bound). Deterministic seed.
+TEST_F(VolumeReaders, FuzzMutatedFilesNeverCrash) {
+  std::vector<std::pair<std::string, Bytes>> seeds;
+  Nii n;
+  n.set_type(VoxelType::I16);
+  seeds.push_back({"f.nii", n.file(VoxelType::I16)});
+  seeds.push_back({"f.nii.gz", gzip(n.file(VoxelType::I16))});
+  n.big = true;
+  n.qform_code = 1;
+  seeds.push_back({"g.nii", n.file(VoxelType::I16)});
+  const Bytes d = pattern_bytes(VoxelType::I16, 24, false);
+  auto cat = [](const std::string& h, const Bytes& b) {
+    Bytes f(h.begin(), h.end());
+    append(f, b);
+    return f;
+  };
+  const std::string nh = "NRRD0004\ntype: short\ndimension: 3\nsizes: 4 3 2\nendian: little\nspace: RAS\n"
+                         "space directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (0,0,0)\nbyte skip: 0\n";
+  seeds.push_back({"f.nrrd", cat(nh + "encoding: raw\n\n", d)});
+  seeds.push_back({"g.nrrd", cat(nh + "encoding: gzip\n\n", gzip(d))});
+  const std::string mh = "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSpacing = 1 1 1\nOffset = 0 0 0\n"
+                         "TransformMatrix = 1 0 0 0 1 0 0 0 1\nElementType = MET_SHORT\n";
+  seeds.push_back({"f.mha", cat(mh + "ElementDataFile = LOCAL\n", d)});
+  const Bytes z = zlib(d);
+  seeds.push_back({"g.mha", cat(mh + "CompressedData = True\nCompressedDataSize = " + std::to_string(z.size()) +
+                                    "\nElementDataFile = LOCAL\n",
+                                z)});
+  for (int mode = 0; mode < 4; ++mode) {
+    const bool compressed = mode & 1;
+    const VtkBinary b = vtk_binary(d, compressed, mode >= 2, false);
+    Vti v;
+    if (compressed) v.compressor = "vtkZLibDataCompressor";
+    if (mode >= 2) v.header_type = "UInt64";
+    if (mode == 3) {
+      Bytes blob = b.header;
+      append(blob, b.body);
+      v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"appended\" offset=\"0\"/>"};
+      v.appended_encoding = "raw";
+      v.appended = std::string(blob.begin(), blob.end());
+    } else {
+      v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"binary\">" + base64(b.header) + base64(b.body) +
+                  "</DataArray>"};
+    }
+    const std::string t = v.text();
+    seeds.push_back({"f" + std::to_string(mode) + ".vti", Bytes(t.begin(), t.end())});
+  }
+  {
+    Vti v;
+    std::string vals;
+    for (int i = 0; i < 24; ++i) vals += std::to_string(i * 100 - 1000) + " ";
+    v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"ascii\">" + vals + "</DataArray>"};
+    const std::string t = v.text();
+    seeds.push_back({"a.vti", Bytes(t.begin(), t.end())});
+  }
+  std::mt19937 rng(20240611);
+  const char* text_bytes = "0123456789 -.\n:=()9999";
+  int ok = 0, errors = 0;
+  for (const auto& [name, seed] : seeds) {
+    ASSERT_NO_THROW(isc::read_volume(write(name, seed))) << name;  // the seed itself is valid
+    for (int it = 0; it < ISC_VOLUME_FUZZ_ITERATIONS; ++it) {
+      Bytes b = seed;
+      if (rng() % 5 == 0) {
+        b.resize(rng() % b.size());
+      } else {
+        const int flips = 1 + int(rng() % 4);
+        for (int k = 0; k < flips; ++k) {
+          const size_t limit = (rng() % 2) ? std::min<size_t>(b.size(), 400) : b.size();
+          const size_t pos = rng() % limit;
+          b[pos] = (rng() % 2) ? uint8_t(rng()) : uint8_t(text_bytes[rng() % std::strlen(text_bytes)]);
+        }
+      }
+      // A new name each time: rewriting a truncated file is slow on ext4.
+      const std::string fname = "fz" + std::to_string(it) + "_" + name;
+      const std::string p = write(fname, b);
+      try {
+        isc::read_volume(p);
+        ++ok;
+      } catch (const Error& e) {
+        ++errors;
+        EXPECT_NE(std::string(e.what()).find(fname), std::string::npos) << e.what();
+      }
+      std::filesystem::remove(p);
+    }
+  }
+  EXPECT_GT(errors, 0);
+  EXPECT_GT(ok, 0);
+}
+
+}  // namespace
