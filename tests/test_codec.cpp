@@ -250,3 +250,22 @@ TEST(Codec, RejectsBadOptions) {
 
 }  // namespace
 }  // namespace isc
+
+namespace isc {
+namespace {
+TEST(Codec, ValueRangeIsOverFiniteVoxels) {
+  Volume v = test::make_volume<float>(4, 4, 4, VoxelType::F32, [](uint32_t i, uint32_t j, uint32_t k) {
+    if (i == 0 && j == 0 && k == 0) return double(INFINITY);
+    if (i == 1 && j == 0 && k == 0) return double(NAN);
+    return double(i + j + k);
+  });
+  EncodeOptions o;
+  o.isovalues = {4.5};
+  File f = encode(v, o);
+  EXPECT_EQ(f.grid.value_min, 1.0);
+  EXPECT_EQ(f.grid.value_max, 9.0);
+  Mesh m = decode(f, 0);
+  EXPECT_GT(m.triangle_count(), 0u);
+}
+}  // namespace
+}  // namespace isc

@@ -23,12 +23,12 @@ enum class ErrorCode : int {
   UnsupportedVersion,   // §3
   HeaderReserved,       // §3 reserved header field not zero
   Truncated,            // §4 input ends inside a structure
-  ChunkLength,          // §4 chunk length over the limit or the input
+  ChunkLength,          // §4 chunk length over 2^31-1 (running past the input is Truncated)
   ChunkCrc,             // §4 CRC-32 mismatch
   ChunkOrder,           // §4.2 GRID first, one GRID, ENDF last, one meta
   UnknownCriticalChunk, // §4.1
   TrailingBytes,        // §4.2 bytes after ENDF
-  ChunkSize,            // §5, §6, §7 payload size differs from the structure
+  ChunkSize,            // §4.2 (ENDF), §5, §6 payload size differs from the structure
   // Grid (§5)
   GridDims,             // §5 dims out of range or over the limits of §9
   GridVoxelType,        // §5 unknown voxel type code
@@ -42,7 +42,7 @@ enum class ErrorCode : int {
   SurfaceReserved,      // §6 reserved bits or fields not zero
   SurfaceCounts,        // §6 counts over the limits of §9 or inconsistent
   StreamSize,           // §6.3 stream sizes inconsistent with counts
-  StreamCorrupt,        // §6.3 compressed stream does not decode to its size
+  StreamCorrupt,        // §6.1 compressed stream does not decode to exactly its raw size
   OctreeTruncated,      // §10.1 octree bits run out
   OctreePadding,        // §10.1 octree stream longer than needed or padding bits set
   OctreeCount,          // §10.1 octree yields a number of points other than point_count

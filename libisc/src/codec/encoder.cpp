@@ -218,10 +218,16 @@ File encode(const Volume& vol, const EncodeOptions& opt) {
   f.grid.affine = vol.affine;
   if (opt.close)  // §8.3: coded index I is source index I - 1
     for (int r = 0; r < 3; ++r) f.grid.affine.m[r][3] -= vol.affine.m[r][0] + vol.affine.m[r][1] + vol.affine.m[r][2];
+  // §5: the range of the finite voxels, 0/0 when there are none.
   vol.value_range(&f.grid.value_min, &f.grid.value_max);
   if (!std::isfinite(f.grid.value_min) || !std::isfinite(f.grid.value_max)) {
-    f.grid.value_min = 0;
-    f.grid.value_max = 0;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (size_t n = 0; n < vol.voxel_count(); ++n) {
+      double x = vol.value(n);
+      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    f.grid.value_min = lo <= hi ? lo : 0;
+    f.grid.value_max = lo <= hi ? hi : 0;
   }
   double det = f.grid.affine.determinant();
   if (!(det != 0.0) || !std::isfinite(det)) throw Error(ErrorCode::GridAffine, src + ": index-to-world affine is singular");
