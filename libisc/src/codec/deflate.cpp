@@ -27,8 +27,13 @@ std::vector<uint8_t> deflate_stream(const std::vector<uint8_t>& raw, int level, 
 }
 
 std::vector<uint8_t> inflate_stream(const std::vector<uint8_t>& comp, uint32_t raw_size, const std::string& what) {
+  if (raw_size == 0) return {};
+  // Deflate cannot expand more than 1032:1 (a 258-byte match per 2 bits), so a
+  // raw_size beyond that is rejected before anything is allocated (§9).
+  if (uint64_t(raw_size) > uint64_t(comp.size()) * 1032 + 64)
+    throw Error(ErrorCode::StreamCorrupt, what + ": raw_size " + std::to_string(raw_size) + " cannot come from " +
+                                              std::to_string(comp.size()) + " deflate bytes (at most 1032:1) (§6.1)");
   std::vector<uint8_t> out(raw_size);
-  if (raw_size == 0) return out;
   z_stream zs{};
   if (inflateInit(&zs) != Z_OK) throw Error(ErrorCode::StreamCorrupt, what + ": zlib inflateInit failed");
   zs.next_in = const_cast<Bytef*>(comp.data());

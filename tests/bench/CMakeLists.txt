@@ -1,0 +1,9 @@
+# Benchmarks (not tests): speed and size are measured here, never asserted.
+find_package(benchmark REQUIRED)
+add_executable(isc_bench bench_codec.cpp)
+target_link_libraries(isc_bench PRIVATE isc benchmark::benchmark isc_warnings)
+target_include_directories(isc_bench PRIVATE ${CMAKE_SOURCE_DIR}/libisc/src)
+target_compile_definitions(isc_bench PRIVATE ISC_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+# Smoke run: the benchmark binary works end to end on a small real volume
+# (skips itself when ../shared is absent). Nothing about its timings is checked.
+add_test(NAME bench_smoke COMMAND isc_bench --smoke --benchmark_min_time=0.01)

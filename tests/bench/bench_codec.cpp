@@ -1,0 +1,116 @@
+// Encode and decode throughput of the deflate codec on real volumes.
+//
+//   build/bin/isc_bench                       # ch2 skin (30) and white matter (100), m = 4 and 8
+//   build/bin/isc_bench --volume F --iso V    # any volume
+//   build/bin/isc_bench --smoke               # the small fuel volume only (CI smoke run)
+//
+// Counters: vertices/s (decode: decoded and polygonized), bits per vertex
+// (whole file / crossed edges), file bytes.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+#include "isc/isc.h"
+
+namespace {
+
+struct Case {
+  std::string name, path;
+  double iso;
+  int tbits;
+};
+
+bool exists(const std::string& p) {
+  struct stat st;
+  return stat(p.c_str(), &st) == 0;
+}
+
+void run_encode(benchmark::State& state, const isc::Volume* vol, Case c) {
+  isc::EncodeOptions o;
+  o.isovalues = {c.iso};
+  o.tbits = c.tbits;
+  size_t bytes = 0, edges = 0;
+  for (auto _ : state) {
+    isc::File f = isc::encode(*vol, o);
+    std::vector<uint8_t> b = isc::write_buffer(f);
+    bytes = b.size();
+    edges = f.surfaces[0].edge_count;
+    benchmark::DoNotOptimize(b.data());
+  }
+  state.counters["voxels/s"] = benchmark::Counter(double(vol->voxel_count()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["vertices/s"] = benchmark::Counter(double(edges), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bits/vertex"] = 8.0 * double(bytes) / double(edges ? edges : 1);
+  state.counters["file_bytes"] = double(bytes);
+}
+
+void run_decode(benchmark::State& state, const isc::Volume* vol, Case c) {
+  isc::EncodeOptions o;
+  o.isovalues = {c.iso};
+  o.tbits = c.tbits;
+  std::vector<uint8_t> b = isc::write_buffer(isc::encode(*vol, o));
+  size_t verts = 0, tris = 0;
+  for (auto _ : state) {
+    isc::File f = isc::read_buffer(b.data(), b.size(), c.name);
+    isc::Mesh m = isc::decode(f, 0);
+    verts = m.vertex_count();
+    tris = m.triangle_count();
+    benchmark::DoNotOptimize(m.triangles.data());
+  }
+  state.counters["vertices/s"] = benchmark::Counter(double(verts), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["triangles"] = double(tris);
+  state.counters["bits/vertex"] = 8.0 * double(b.size()) / double(verts ? verts : 1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  bool smoke = false;
+  std::string volume_path;
+  double iso = 0;
+  for (int i = 0; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--smoke")) smoke = true;
+    else if (!std::strcmp(argv[i], "--volume") && i + 1 < argc) volume_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--iso") && i + 1 < argc) iso = std::atof(argv[++i]);
+    else args.push_back(argv[i]);
+  }
+  std::vector<Case> cases;
+  const std::string ch2 = "/usr/share/mricron/templates/ch2.nii.gz";
+  const std::string fuel = std::string(ISC_SHARED_DATA) + "/fuel.nii.gz";
+  if (!volume_path.empty()) {
+    for (int m : {4, 8}) cases.push_back({volume_path, volume_path, iso, m});
+  } else if (smoke) {
+    if (exists(fuel)) cases.push_back({"fuel/50", fuel, 50, 4});
+  } else {
+    for (int m : {4, 8}) {
+      if (exists(ch2)) {
+        cases.push_back({"ch2/skin30", ch2, 30, m});
+        cases.push_back({"ch2/wm100", ch2, 100, m});
+      }
+      const std::string hs = std::string(ISC_SHARED_DATA) + "/headsq.vti";
+      if (exists(hs)) cases.push_back({"headsq/500", hs, 500, m});
+    }
+  }
+  if (cases.empty()) {
+    std::printf("isc_bench: no input volume found (ch2 from mricron-data, or ../shared/data); nothing to measure\n");
+    return 0;
+  }
+  std::vector<isc::Volume*> volumes;
+  for (const Case& c : cases) {
+    auto* v = new isc::Volume(isc::read_volume(c.path));
+    volumes.push_back(v);
+    std::string suffix = c.name + "/m" + std::to_string(c.tbits);
+    benchmark::RegisterBenchmark(("encode/" + suffix).c_str(), run_encode, v, c)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("decode/" + suffix).c_str(), run_decode, v, c)->Unit(benchmark::kMillisecond);
+  }
+  int n = int(args.size());
+  benchmark::Initialize(&n, args.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  for (auto* v : volumes) delete v;
+  return 0;
+}
