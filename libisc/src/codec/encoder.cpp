@@ -231,6 +231,9 @@ File encode(const Volume& vol, const EncodeOptions& opt) {
   }
   double det = f.grid.affine.determinant();
   if (!(det != 0.0) || !std::isfinite(det)) throw Error(ErrorCode::GridAffine, src + ": index-to-world affine is singular");
+  for (int r = 0; r < 3; ++r)
+    if (!(affine_extent(f.grid.affine, f.grid.dims, r) <= 0x1p127))
+      throw Error(ErrorCode::GridAffine, src + ": index-to-world affine maps the grid beyond 2^127 (§5)");
   for (double c : opt.isovalues) f.surfaces.push_back(detail::encode_surface(vol, f.grid, c, opt));
   f.metadata = opt.metadata;
   return f;

@@ -55,6 +55,16 @@ std::string type_str(const uint8_t* t) {
   return s;
 }
 
+}  // namespace
+
+// §5 extent of row r: bounds |world[r]| over the grid box.
+double affine_extent(const Affine& a, const std::array<uint32_t, 3>& dims, int r) {
+  return std::fabs(a.m[r][0]) * (dims[0] - 1.0) + std::fabs(a.m[r][1]) * (dims[1] - 1.0) +
+         std::fabs(a.m[r][2]) * (dims[2] - 1.0) + std::fabs(a.m[r][3]);
+}
+
+namespace {
+
 Grid parse_grid(const uint8_t* p, size_t n, const std::string& name, int64_t off) {
   if (n != kGridPayload)
     fail(ErrorCode::ChunkSize, name, off - 8, "GRID length " + std::to_string(n) + " is not 128 (§5)");
@@ -90,6 +100,10 @@ Grid parse_grid(const uint8_t* p, size_t n, const std::string& name, int64_t off
   double det = g.affine.determinant();
   if (!(det != 0.0) || !std::isfinite(det))
     fail(ErrorCode::GridAffine, name, off + 16, "GRID affine is singular (determinant 0) (§5)");
+  for (int r = 0; r < 3; ++r)
+    if (!(affine_extent(g.affine, g.dims, r) <= 0x1p127))
+      fail(ErrorCode::GridAffine, name, off + 16 + 32 * r,
+           "GRID affine row " + std::to_string(r) + " maps the grid beyond 2^127, outside float32 positions (§5)");
   g.value_min = load_f64(p + 112);
   g.value_max = load_f64(p + 120);
   if (!std::isfinite(g.value_min) || !std::isfinite(g.value_max) || g.value_min > g.value_max)
@@ -191,6 +205,15 @@ bool valid_utf8(const std::string& s) {
   return true;
 }
 
+std::string printable(const std::string& k) {
+  std::string out;
+  for (unsigned char c : k) {
+    if (c >= 0x20 && c < 0x7f) out += char(c);
+    else { char buf[8]; std::snprintf(buf, sizeof buf, "\\x%02X", c); out += buf; }
+  }
+  return out;
+}
+
 bool valid_key(const std::string& k) {
   if (k.empty() || k.size() > 64) return false;
   for (char c : k)
@@ -214,7 +237,7 @@ std::vector<std::pair<std::string, std::string>> parse_meta(const uint8_t* p, si
     if (eq == std::string::npos) fail(ErrorCode::MetaFormat, name, off + int64_t(i), "meta line has no '=' (§7)");
     std::string key = line.substr(0, eq), value = line.substr(eq + 1);
     if (!valid_key(key))
-      fail(ErrorCode::MetaFormat, name, off + int64_t(i), "meta key '" + key + "' is not [a-z0-9_]{1,64} (§7)");
+      fail(ErrorCode::MetaFormat, name, off + int64_t(i), "meta key '" + printable(key) + "' is not [a-z0-9_]{1,64} (§7)");
     if (!valid_utf8(value) || value.find('\r') != std::string::npos || value.find('\0') != std::string::npos)
       fail(ErrorCode::MetaFormat, name, off + int64_t(i + eq + 1),
            "meta value of '" + key + "' is not UTF-8 without CR and NUL (§7)");

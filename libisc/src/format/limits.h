@@ -2,6 +2,7 @@
 #ifndef ISC_FORMAT_LIMITS_H
 #define ISC_FORMAT_LIMITS_H
 
+#include <array>
 #include <cstdint>
 
 namespace isc::limits {
@@ -13,5 +14,11 @@ inline constexpr uint32_t kMaxChunkLength = 0x7FFFFFFFu;
 inline constexpr uint32_t kMaxSurfaces = 65535;
 inline constexpr uint32_t kMaxMetaBytes = 1u << 20;
 }  // namespace isc::limits
+
+namespace isc {
+struct Affine;
+// §5 extent of affine row r over a grid of `dims` points: max |world[r]|.
+double affine_extent(const Affine& a, const std::array<uint32_t, 3>& dims, int r);
+}  // namespace isc
 
 #endif
