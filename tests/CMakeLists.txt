@@ -1,8 +1,9 @@
+find_package(nlohmann_json REQUIRED)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 file(GLOB ISC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(isc_tests ${ISC_TEST_SOURCES})
-target_link_libraries(isc_tests PRIVATE isc GTest::gtest GTest::gtest_main ZLIB::ZLIB isc_warnings)
+target_link_libraries(isc_tests PRIVATE isc GTest::gtest GTest::gtest_main ZLIB::ZLIB nlohmann_json::nlohmann_json isc_warnings)
 target_include_directories(isc_tests PRIVATE ${CMAKE_SOURCE_DIR}/libisc/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(isc_tests PRIVATE
   ISC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

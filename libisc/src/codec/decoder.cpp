@@ -1,5 +1,6 @@
 // §10 container streams -> code list, then §10.4/§11 -> mesh.
 #include "codec/codelist.h"
+#include "format/container.h"
 #include "format/limits.h"
 
 namespace isc {
@@ -53,6 +54,7 @@ Mesh decode(const File& file, size_t index) {
   if (index >= file.surfaces.size())
     throw Error(ErrorCode::InvalidArgument, "decode: surface " + std::to_string(index) + " does not exist (the file has " +
                                                 std::to_string(file.surfaces.size()) + ")");
+  check_surface_header(file, index);  // an in-memory File may break §5-§6
   const Surface& s = file.surfaces[index];
   std::string name = (file.name.empty() ? std::string("<memory>") : file.name) + ": surface " + std::to_string(index);
   detail::CodeList list = detail::decode_code_list(file.grid, s, name);

@@ -42,11 +42,13 @@ std::vector<uint8_t> inflate_stream(const std::vector<uint8_t>& comp, uint32_t r
   zs.avail_out = uInt(out.size());
   int rc = inflate(&zs, Z_FINISH);
   size_t produced = zs.total_out, consumed = zs.total_in;
+  const uInt zs_avail_in = zs.avail_in;
   const char* msg = zs.msg;
   inflateEnd(&zs);
   if (rc != Z_STREAM_END) {
-    std::string why = rc == Z_BUF_ERROR && produced == raw_size ? "inflates to more than raw_size bytes"
-                      : rc == Z_BUF_ERROR                       ? "ends before raw_size bytes"
+    const bool full = produced == raw_size;
+    std::string why = rc == Z_BUF_ERROR && full && zs_avail_in > 0 ? "inflates to more than raw_size bytes"
+                      : rc == Z_BUF_ERROR                          ? "is cut short: it ends before its end-of-stream"
                                                                 : std::string("is not valid zlib data") + (msg ? std::string(" (") + msg + ")" : "");
     throw Error(ErrorCode::StreamCorrupt, what + " " + why + " (§6.1)");
   }

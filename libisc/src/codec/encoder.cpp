@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "codec/codelist.h"
+#include "format/container.h"
 #include "format/limits.h"
 
 namespace isc {

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "format/bytes.h"
+#include "format/container.h"
 #include "format/limits.h"
 #include "isc/isc.h"
 #include "util/atomic_file.h"
@@ -98,8 +99,9 @@ Grid parse_grid(const uint8_t* p, size_t n, const std::string& name, int64_t off
       g.affine.m[r][c] = v;
     }
   double det = g.affine.determinant();
-  if (!(det != 0.0) || !std::isfinite(det))
-    fail(ErrorCode::GridAffine, name, off + 16, "GRID affine is singular (determinant 0) (§5)");
+  if (!std::isfinite(det))
+    fail(ErrorCode::GridAffine, name, off + 16, "GRID affine determinant is not finite (§5)");
+  if (det == 0.0) fail(ErrorCode::GridAffine, name, off + 16, "GRID affine is singular (determinant 0) (§5)");
   for (int r = 0; r < 3; ++r)
     if (!(affine_extent(g.affine, g.dims, r) <= 0x1p127))
       fail(ErrorCode::GridAffine, name, off + 16 + 32 * r,
@@ -347,7 +349,63 @@ void put_chunk(detail::ByteWriter& w, const char type[4], const std::vector<uint
 }
 }  // namespace
 
+namespace {
+// Fields whose in-memory type is wider than the byte written (§5, §6).
+void check_representable(const File& file) {
+  uint8_t vt = uint8_t(file.grid.voxel_type);
+  if (vt < 1 || vt > 8)
+    throw Error(ErrorCode::GridVoxelType, "refusing to write: voxel_type " + std::to_string(vt) + " is not 1..8 (§5)");
+  for (size_t i = 0; i < file.surfaces.size(); ++i) {
+    const Surface& s = file.surfaces[i];
+    if (s.tbits < 1 || s.tbits > 16)
+      throw Error(ErrorCode::SurfaceTbits, "surface " + std::to_string(i) + ": tbits = " + std::to_string(s.tbits) +
+                                               " is outside 1..16 (§6)");
+    if (s.codec != Codec::Deflate)
+      throw Error(ErrorCode::UnsupportedCodec, "surface " + std::to_string(i) + ": codec " + std::to_string(int(s.codec)) +
+                                                   " is not supported by version 1.0 (§6.1)");
+    for (int k = 0; k < 3; ++k)
+      if (s.stream[k].size() > limits::kMaxChunkLength)
+        throw Error(ErrorCode::ChunkLength, "surface " + std::to_string(i) + ": stream exceeds 2^31-1 bytes (§4)");
+  }
+  if (file.surfaces.size() > limits::kMaxSurfaces)
+    throw Error(ErrorCode::SurfaceCounts, "refusing to write more than 65535 surfaces (§9)");
+}
+
+std::vector<uint8_t> serialize(const File& file);
+}  // namespace
+
+std::vector<uint8_t> detail::write_buffer_unchecked(const File& file) { return serialize(file); }
+
+// §1.3: a writer fails rather than write a file a reader rejects. The bytes are
+// checked by the reader itself, so writer and reader apply the same rules in
+// the same order.
 std::vector<uint8_t> write_buffer(const File& file) {
+  check_representable(file);
+  std::vector<uint8_t> bytes = serialize(file);
+  try {
+    read_buffer(bytes.data(), bytes.size(), "output");
+  } catch (const Error& e) {
+    throw Error(e.code(), std::string("refusing to write an invalid file: ") + e.what());
+  }
+  return bytes;
+}
+
+// decode() of an in-memory File: the same §3-§6 checks as reading it.
+void check_surface_header(const File& file, size_t index) {
+  File one;
+  one.grid = file.grid;
+  one.surfaces.push_back(file.surfaces[index]);
+  check_representable(one);
+  std::vector<uint8_t> bytes = serialize(one);
+  try {
+    read_buffer(bytes.data(), bytes.size(), file.name.empty() ? std::string("<memory>") : file.name);
+  } catch (const Error& e) {
+    throw Error(e.code(), std::string(e.what()) + " [in-memory surface " + std::to_string(index) + "]");
+  }
+}
+
+namespace {
+std::vector<uint8_t> serialize(const File& file) {
   detail::ByteWriter w;
   w.raw(kMagic, 8);
   w.u16(uint16_t(kFormatVersionMajor));
@@ -399,6 +457,7 @@ std::vector<uint8_t> write_buffer(const File& file) {
   put_chunk(w, "ENDF", {});
   return std::move(w.bytes());
 }
+}  // namespace
 
 void write_file(const std::string& path, const File& file, const WriteOptions& options) {
   std::vector<uint8_t> bytes = write_buffer(file);

@@ -15,10 +15,4 @@ inline constexpr uint32_t kMaxSurfaces = 65535;
 inline constexpr uint32_t kMaxMetaBytes = 1u << 20;
 }  // namespace isc::limits
 
-namespace isc {
-struct Affine;
-// §5 extent of affine row r over a grid of `dims` points: max |world[r]|.
-double affine_extent(const Affine& a, const std::array<uint32_t, 3>& dims, int r);
-}  // namespace isc
-
 #endif
