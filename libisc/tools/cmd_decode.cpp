@@ -1,0 +1,87 @@
+// isc decode: .isc -> OBJ / PLY / OFF
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <set>
+
+#include "cli_common.h"
+#include "isc/isc.h"
+#include "isc/mesh_io.h"
+
+namespace isc::cli {
+
+int run_decode(const DecodeArgs& a) {
+  if (!mesh_format_from_path(a.output, nullptr)) {
+    usage_error(a.output + ": unsupported mesh format; supported: " + supported_mesh_extensions());
+  }
+  if (!a.force) {
+    struct stat st;
+    if (::lstat(a.output.c_str(), &st) == 0) {
+      throw CliError(kExitOutput, a.output + ": output exists; use --force to overwrite");
+    }
+  }
+
+  Progress progress(a.quiet);
+  progress.show("reading " + a.input + " ...");
+  const File file = input_step(a.input, [&] { return read_file(a.input); });
+  const size_t count = file.surfaces.size();
+
+  std::vector<size_t> indices;
+  if (a.surface >= 0) {
+    if (static_cast<size_t>(a.surface) >= count) {
+      const std::string has = count == 0   ? std::string("no surfaces")
+                              : count == 1 ? std::string("1 surface (index 0)")
+                                           : format("%zu surfaces (indices 0..%zu)", count, count - 1);
+      usage_error(format("--surface %d: %s has %s", a.surface, a.input.c_str(), has.c_str()));
+    }
+    indices.push_back(static_cast<size_t>(a.surface));
+  } else {
+    for (size_t i = 0; i < count; ++i) indices.push_back(i);
+  }
+
+  std::vector<Mesh> meshes(indices.size());
+  std::vector<NamedMesh> named(indices.size());
+  std::set<std::string> used;
+  for (size_t k = 0; k < indices.size(); ++k) {
+    const size_t i = indices[k];
+    progress.show(format("decoding surface %zu/%zu ...", k + 1, indices.size()));
+    meshes[k] = input_step(a.input, [&] { return decode(file, i); });
+    std::string name = "iso_" + shortest(file.surfaces[i].isovalue);
+    if (!used.insert(name).second) {
+      name += "_" + std::to_string(i);  // two surfaces at the same isovalue
+      used.insert(name);
+    }
+    named[k].name = name;
+    named[k].mesh = &meshes[k];
+  }
+
+  progress.show("writing " + a.output + " ...");
+  output_step(a.output, [&] {
+    MeshWriteOptions w;
+    w.overwrite = a.force;
+    write_mesh(a.output, named, w);
+  });
+  progress.clear();
+
+  if (!a.quiet) {
+    uint64_t vertices = 0, triangles = 0;
+    for (const Mesh& m : meshes) {
+      vertices += m.vertex_count();
+      triangles += m.triangle_count();
+    }
+    std::printf("%s: %zu object%s, %llu vertices, %llu triangles\n", a.output.c_str(), named.size(),
+                named.size() == 1 ? "" : "s", static_cast<unsigned long long>(vertices),
+                static_cast<unsigned long long>(triangles));
+    for (size_t k = 0; k < named.size(); ++k) {
+      // §11: E edge vertices, then X centre vertices (§11.3; X is not stored, usually 0).
+      const size_t edges = file.surfaces[indices[k]].edge_count;
+      const size_t n = meshes[k].vertex_count();
+      const std::string centres = n > edges ? format(" (%zu on edges + %zu centre)", edges, n - edges) : "";
+      std::printf("  %s (surface %zu): %zu vertices%s, %zu triangles\n", named[k].name.c_str(), indices[k], n,
+                  centres.c_str(), meshes[k].triangle_count());
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace isc::cli

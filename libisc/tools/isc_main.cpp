@@ -1,0 +1,124 @@
+// isc — command line tool of libisc: encode, decode, info.
+// Exit codes: see cli_common.h and README.md.
+#include <cstdio>
+#include <exception>
+#include <new>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_common.h"
+#include "isc/isc.h"
+
+namespace {
+
+using namespace isc::cli;
+
+std::string version_text() {
+  return std::string("isc ") + isc::kLibraryVersion + " (libisc " + isc::kLibraryVersion + ", .isc format " +
+         std::to_string(isc::kFormatVersionMajor) + "." + std::to_string(isc::kFormatVersionMinor) + ")";
+}
+
+void print_error(const std::string& message) { std::fprintf(stderr, "isc: error: %s\n", message.c_str()); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"isc: compressed isosurfaces of regular-grid volumes (.isc files)", "isc"};
+  // Before any subcommand is added: subcommands copy it.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("isc: error: ") + e.what() +
+           "\nRun 'isc --help' or 'isc COMMAND --help' for more information.\n";
+  });
+  app.set_version_flag("--version", version_text());
+  app.require_subcommand(1);
+  app.footer("Exit codes: 0 ok, 1 usage error, 2 input error, 3 output error (exists without --force,\n"
+             "cannot write), 4 internal error. Errors are printed as 'isc: error: MESSAGE'.");
+
+  EncodeArgs enc;
+  CLI::App* encode = app.add_subcommand("encode", "Encode isosurfaces of a volume into an .isc file");
+  encode->add_option("input", enc.input,
+                     "Volume: .nii, .nii.gz, .nrrd, .nhdr, .mhd, .mha, .vti, or raw voxels with --raw-dims")
+      ->required();
+  encode->add_option("-o,--output", enc.output, "Output .isc file")->required();
+  encode->add_option("--iso", enc.isovalues, "Isovalue(s) in stored units, comma separated (one surface each)")
+      ->required()
+      ->delimiter(',')
+      ->expected(1)  // one argument per --iso (repeatable), so INPUT is never taken for an isovalue
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("V[,V...]");
+  encode->add_option("--tbits", enc.tbits, "Bits per crossing parameter t, m = 1..16 (spec §8.2)")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  encode->add_option("--codec", enc.codec, "Stream codec: deflate ('context' is reserved)")->capture_default_str();
+  encode->add_flag("--close", enc.close, "Pad the volume with one outside layer so that surfaces are closed (§8.3)");
+  CLI::Option* raw_dims = encode->add_option("--raw-dims", enc.raw_dims, "Read INPUT as raw voxels of these sizes")
+                              ->delimiter(',')
+                              ->expected(3)
+                              ->type_name("X,Y,Z");
+  encode->add_option("--raw-type", enc.raw_type, "Raw voxel type: u8 i8 u16 i16 u32 i32 f32 f64")
+      ->needs(raw_dims)
+      ->type_name("T");
+  encode->add_option("--raw-spacing", enc.raw_spacing, "Raw voxel spacing (default 1,1,1)")
+      ->delimiter(',')
+      ->expected(3)
+      ->needs(raw_dims)
+      ->type_name("SX,SY,SZ");
+  encode->add_option("--raw-endian", enc.raw_endian, "Raw byte order")
+      ->check(CLI::IsMember({"little", "big"}))
+      ->needs(raw_dims)
+      ->capture_default_str();
+  encode->add_option("--raw-offset", enc.raw_offset, "Bytes to skip before the raw voxels")
+      ->needs(raw_dims)
+      ->type_name("N");
+  encode->add_flag("-f,--force", enc.force, "Overwrite an existing output");
+  encode->add_flag("-q,--quiet", enc.quiet, "Print nothing but errors");
+
+  DecodeArgs dec;
+  CLI::App* decode = app.add_subcommand("decode", "Decode the surfaces of an .isc file into a mesh file");
+  decode->add_option("input", dec.input, "Input .isc file")->required();
+  decode->add_option("-o,--output", dec.output, "Output mesh: .obj, .ply or .off (one object per surface)")
+      ->required();
+  decode->add_option("--surface", dec.surface, "Decode only surface N (0-based, as listed by isc info)")
+      ->check(CLI::NonNegativeNumber)
+      ->type_name("N");
+  decode->add_flag("-f,--force", dec.force, "Overwrite an existing output");
+  decode->add_flag("-q,--quiet", dec.quiet, "Print nothing but errors");
+
+  InfoArgs inf;
+  CLI::App* info = app.add_subcommand("info", "Describe an .isc file: grid, metadata, surfaces, sizes");
+  info->add_option("input", inf.input, "Input .isc file")->required();
+  info->add_flag("--json", inf.json, "Print one JSON object (keys: README.md)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help/version to stdout, errors to stderr
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+
+  try {
+    if (encode->parsed()) return run_encode(enc);
+    if (decode->parsed()) return run_decode(dec);
+    if (info->parsed()) return run_info(inf);
+    print_error("no command given");
+    return kExitUsage;
+  } catch (const CliError& e) {
+    std::fflush(stdout);
+    print_error(e.what());
+    return e.exit_code();
+  } catch (const isc::Error& e) {
+    std::fflush(stdout);
+    print_error(e.what());
+    return kExitInput;
+  } catch (const std::bad_alloc&) {
+    std::fflush(stdout);
+    print_error("out of memory");
+    return kExitInternal;
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    print_error(std::string("internal error: ") + e.what());
+    return kExitInternal;
+  }
+}
