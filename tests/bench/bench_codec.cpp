@@ -12,9 +12,11 @@
 #include <cstring>
 #include <string>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <vector>
 
 #include "isc/isc.h"
+#include "isc/mesh_io.h"
 
 namespace {
 
@@ -65,6 +67,24 @@ void run_decode(benchmark::State& state, const isc::Volume* vol, Case c) {
   state.counters["bits/vertex"] = 8.0 * double(b.size()) / double(verts ? verts : 1);
 }
 
+// Mesh writers (OBJ with 9 significant digits, binary PLY) on the decoded surface.
+void run_write(benchmark::State& state, const isc::Volume* vol, Case c, std::string ext) {
+  isc::EncodeOptions o;
+  o.isovalues = {c.iso};
+  o.tbits = c.tbits;
+  isc::Mesh m = isc::decode(isc::encode(*vol, o), 0);
+  char tmpl[] = "/tmp/isc_bench_XXXXXX";
+  const std::string dir = mkdtemp(tmpl) ? tmpl : "/tmp";
+  const std::string path = dir + "/mesh" + ext;
+  isc::MeshWriteOptions wo;
+  wo.overwrite = true;
+  for (auto _ : state) isc::write_mesh(path, {{"iso", &m}}, wo);
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+  state.counters["triangles/s"] =
+      benchmark::Counter(double(m.triangle_count()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,6 +126,9 @@ int main(int argc, char** argv) {
     std::string suffix = c.name + "/m" + std::to_string(c.tbits);
     benchmark::RegisterBenchmark(("encode/" + suffix).c_str(), run_encode, v, c)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("decode/" + suffix).c_str(), run_decode, v, c)->Unit(benchmark::kMillisecond);
+    for (std::string ext : {".obj", ".ply"})
+      benchmark::RegisterBenchmark(("write" + ext + "/" + suffix).c_str(), run_write, v, c, ext)
+          ->Unit(benchmark::kMillisecond);
   }
   int n = int(args.size());
   benchmark::Initialize(&n, args.data());

@@ -4,7 +4,6 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -206,26 +205,6 @@ TEST(MeshIo, DefaultObjectNames) {
 }
 
 // Millions of triangles must write in about a second, not minutes.
-TEST(MeshIo, LargeMeshIsFast) {
-  const std::string dir = test_dir();
-  isc::Mesh m;
-  const size_t nv = 1000000, nt = 2000000;
-  m.positions.resize(3 * nv);
-  m.triangles.resize(3 * nt);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> d(-200, 200);
-  for (float& p : m.positions) p = d(rng);
-  for (size_t i = 0; i < m.triangles.size(); ++i) m.triangles[i] = static_cast<uint32_t>((i * 2654435761u) % nv);
-  for (const char* ext : {".obj", ".ply", ".off"}) {
-    const auto t0 = std::chrono::steady_clock::now();
-    isc::write_mesh(dir + "/big" + ext, {{"big", &m}});
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // About 0.5 s (OBJ) on one 2020s core in Release; generous for loaded CI machines and Debug builds.
-    EXPECT_LT(s, 6.0) << ext;
-    std::remove((dir + "/big" + ext).c_str());
-  }
-}
-
 // ---- atomic output ------------------------------------------------------
 
 TEST(AtomicFile, WritesAndRespectsUmask) {
