@@ -7,12 +7,23 @@
 #include "cli_common.h"
 #include "isc/isc.h"
 #include "isc/mesh_io.h"
+#ifdef ISC_HAVE_CONVERT
+#include "isc/convert/mesh_export.h"  // .glb .gltf .wrl (and .obj) through the converters
+#endif
 
 namespace isc::cli {
 
 int run_decode(const DecodeArgs& a) {
-  if (!mesh_format_from_path(a.output, nullptr)) {
-    usage_error(a.output + ": unsupported mesh format; supported: " + supported_mesh_extensions());
+  bool via_convert = false;
+#ifdef ISC_HAVE_CONVERT
+  via_convert = !mesh_format_from_path(a.output, nullptr) && convert::export_format_from_path(a.output, nullptr);
+#endif
+  if (!via_convert && !mesh_format_from_path(a.output, nullptr)) {
+    std::string supported = supported_mesh_extensions();
+#ifdef ISC_HAVE_CONVERT
+    supported += ", .glb, .gltf, .wrl";
+#endif
+    usage_error(a.output + ": unsupported mesh format; supported: " + supported);
   }
   if (!a.force) {
     struct stat st;
@@ -57,6 +68,14 @@ int run_decode(const DecodeArgs& a) {
 
   progress.show("writing " + a.output + " ...");
   output_step(a.output, [&] {
+#ifdef ISC_HAVE_CONVERT
+    if (via_convert) {
+      convert::ExportOptions o;
+      o.overwrite = a.force;
+      convert::export_meshes(named, a.output, o);
+      return;
+    }
+#endif
     MeshWriteOptions w;
     w.overwrite = a.force;
     write_mesh(a.output, named, w);

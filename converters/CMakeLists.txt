@@ -1,0 +1,31 @@
+# Converters: .isc <-> glTF 2.0 / OBJ / VRML97, and meshes -> .isc (transcode or
+# resample). tinygltf and CGAL live here, never in the core codec.
+find_package(TinyGLTF REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+file(GLOB_RECURSE ISC_CONVERT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(isc_convert ${ISC_CONVERT_SOURCES})
+add_library(isc::convert ALIAS isc_convert)
+target_include_directories(isc_convert
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/libisc/src)
+# Debian ships tinygltf as a shared library (libtinygltf2d) with its CMake package.
+target_link_libraries(isc_convert PUBLIC isc PRIVATE TinyGLTF::TinyGLTF CGAL::CGAL nlohmann_json::nlohmann_json $<BUILD_INTERFACE:isc_warnings>)
+target_compile_options(isc_convert PRIVATE -ffp-contract=off)
+
+# Named commands: thin entry points onto the same code (converters/tools/<name>.cpp).
+file(GLOB ISC_CONVERT_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
+foreach(src ${ISC_CONVERT_TOOLS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE isc_convert CLI11::CLI11 isc_warnings)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()
+
+# `isc decode -o x.glb|.gltf|.wrl` goes through the same exporters.
+if(TARGET isc_cli)
+  target_link_libraries(isc_cli PRIVATE isc_convert)
+  target_compile_definitions(isc_cli PRIVATE ISC_HAVE_CONVERT=1)
+endif()

@@ -1,0 +1,83 @@
+#!/usr/bin/env node
+// Checks a .glb or .gltf with two third-party readers:
+//  1. the Khronos glTF-Validator (npm gltf-validator, validateBytes): fails
+//     on any error or warning and prints every message it reports;
+//  2. three.js's GLTFLoader (GLTFLoader.parse under Node), whose meshes must
+//     have the vertex and triangle counts given on the command line.
+// Usage: node check_gltf.mjs FILE.glb|FILE.gltf [--vertices N] [--triangles N]
+//        [--objects N] [--normals]
+// External buffers (NAME.bin) are read from FILE's folder.
+import fs from 'node:fs';
+import path from 'node:path';
+import { parseArgs, importPackage, installBrowserShims, countMeshes, checkCounts, fail } from './common.mjs';
+
+const TOOL = 'check_gltf';
+const args = parseArgs(TOOL, process.argv.slice(2));
+const validator = (await importPackage(TOOL, 'gltf-validator')).default;
+const { GLTFLoader } = await importPackage(TOOL, 'three/addons/loaders/GLTFLoader.js');
+const THREE = await importPackage(TOOL, 'three');
+
+const file = path.resolve(args.file);
+const dir = path.dirname(file);
+let bytes;
+try {
+  bytes = fs.readFileSync(file);
+} catch (e) {
+  fail(TOOL, `cannot read ${file}: ${e.message}`);
+}
+const isGlb = file.toLowerCase().endsWith('.glb');
+const readExternal = (uri) => fs.readFileSync(path.join(dir, decodeURIComponent(uri)));
+
+// ---- 1. Khronos glTF-Validator ----------------------------------------------------
+const report = await validator.validateBytes(new Uint8Array(bytes), {
+  uri: path.basename(file),
+  format: isGlb ? 'glb' : 'gltf',
+  maxIssues: 0,  // no limit
+  externalResourceFunction: (uri) =>
+    new Promise((resolve, reject) => {
+      try {
+        resolve(new Uint8Array(readExternal(uri)));
+      } catch (e) {
+        reject(e.toString());
+      }
+    }),
+});
+const issues = report.issues;
+console.log(`${TOOL}: glTF-Validator ${validator.version()}: ${issues.numErrors} errors, ` +
+  `${issues.numWarnings} warnings, ${issues.numInfos} infos, ${issues.numHints} hints; ` +
+  `${report.info ? `${report.info.drawCallCount} draw calls, ${report.info.totalVertexCount} vertices, ` +
+  `${report.info.totalTriangleCount} triangles` : 'no info'}`);
+const severity = ['error', 'warning', 'info', 'hint'];
+for (const m of issues.messages) {
+  console.log(`  ${severity[m.severity] ?? m.severity} ${m.code}${m.pointer ? ` at ${m.pointer}` : ''}: ${m.message}`);
+}
+if (issues.numErrors !== 0 || issues.numWarnings !== 0) {
+  fail(TOOL, `glTF-Validator reports ${issues.numErrors} errors and ${issues.numWarnings} warnings (listed above)`);
+}
+if (report.info) {
+  // The validator's own counts are a second opinion on the file's content.
+  const problems = [];
+  if (args.vertices !== null && report.info.totalVertexCount !== args.vertices) {
+    problems.push(`vertices ${report.info.totalVertexCount}, expected ${args.vertices}`);
+  }
+  if (args.triangles !== null && report.info.totalTriangleCount !== args.triangles) {
+    problems.push(`triangles ${report.info.totalTriangleCount}, expected ${args.triangles}`);
+  }
+  if (problems.length) fail(TOOL, `glTF-Validator info: ${problems.join('; ')}`);
+}
+
+// ---- 2. three.js GLTFLoader --------------------------------------------------------
+// Node's fetch() has no file: URLs, so external buffers are handed to the
+// loader as data: URLs (which it fetches like any other).
+installBrowserShims();
+const manager = new THREE.LoadingManager();
+manager.setURLModifier((url) => {
+  if (url.startsWith('data:')) return url;
+  return `data:application/octet-stream;base64,${readExternal(path.relative(dir, url)).toString('base64')}`;
+});
+const loader = new GLTFLoader(manager);
+const data = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+const gltf = await new Promise((resolve, reject) => loader.parse(data, dir + path.sep, resolve, reject))
+  .catch((e) => fail(TOOL, `three.js GLTFLoader: ${e && e.message ? e.message : e}`));
+checkCounts(TOOL, `three.js r${THREE.REVISION} GLTFLoader`, args, countMeshes(gltf.scene));
+console.log(`${TOOL}: OK ${path.basename(file)}`);
