@@ -20,7 +20,7 @@ file(GLOB ISC_CONVERT_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/
 foreach(src ${ISC_CONVERT_TOOLS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE isc_convert CLI11::CLI11 isc_warnings)
+  target_link_libraries(${name} PRIVATE isc_convert CLI11::CLI11 nlohmann_json::nlohmann_json isc_warnings)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 

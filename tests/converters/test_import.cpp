@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -28,13 +29,21 @@ using isc::convert::import_mesh;
 
 constexpr int kUByte = 5121, kUShort = 5123, kUInt = 5125, kFloat = 5126, kShort = 5122;
 
+// One scratch folder for the whole run, removed at exit.
 std::string temp_dir() {
-  static std::string dir;
-  if (dir.empty()) {
-    char tmpl[] = "/tmp/isc_import_test_XXXXXX";
-    dir = ::mkdtemp(tmpl);
-  }
-  return dir;
+  struct Dir {
+    std::string path;
+    Dir() {
+      char tmpl[] = "/tmp/isc_import_test_XXXXXX";
+      if (::mkdtemp(tmpl)) path = tmpl;
+    }
+    ~Dir() {
+      std::error_code ec;
+      if (!path.empty()) std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
 }
 
 std::string write_text(const std::string& name, const std::string& text) {

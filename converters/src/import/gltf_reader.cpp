@@ -42,7 +42,7 @@ bool harmless_extension(const std::string& e) {
                                          "KHR_xmp", "KHR_lights_", "EXT_lights_", "KHR_techniques_"};
   for (const char* p : prefixes)
     if (e.rfind(p, 0) == 0) return true;
-  return e == "KHR_mesh_quantization" || e == "EXT_mesh_gpu_instancing";
+  return e == "KHR_mesh_quantization";  // supported: integer positions
 }
 
 std::string mode_name(int mode) {

@@ -193,7 +193,34 @@ struct ClosedMesh::Impl {
   SurfaceMesh sm;
   std::unique_ptr<Side> side;
   std::array<double, 3> lo{}, hi{};
+  std::vector<double> component_extents;
 };
+
+namespace {
+
+// Largest bounding-box side of each connected component (shared vertices).
+std::vector<double> extents_of_components(const std::vector<Point>& points, const std::vector<Triangle>& tris) {
+  std::vector<size_t> parent(points.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto find = [&](size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Triangle& f : tris) {
+    const size_t a = find(f[0]);
+    parent[find(f[1])] = a;
+    parent[find(f[2])] = a;
+  }
+  std::unordered_map<size_t, CGAL::Bbox_3> boxes;
+  for (size_t v = 0; v < points.size(); ++v) boxes[find(v)] += points[v].bbox();
+  std::vector<double> out;
+  for (const auto& [root, b] : boxes) {
+    out.push_back(std::max({b.xmax() - b.xmin(), b.ymax() - b.ymin(), b.zmax() - b.zmin()}));
+  }
+  return out;
+}
+
+}  // namespace
 
 ClosedMesh::ClosedMesh(const Mesh& mesh, const std::string& source, std::vector<std::string>* notices)
     : impl_(std::make_unique<Impl>()) {
@@ -274,6 +301,7 @@ ClosedMesh::ClosedMesh(const Mesh& mesh, const std::string& source, std::vector<
     for (size_t i = 0; i < tris.size(); ++i) flipped += tris[i] != orig[i];
     notices->push_back("reoriented " + plural(flipped, "triangle", "triangles") + " for a consistent orientation");
   }
+  impl_->component_extents = extents_of_components(points, tris);
   // Closed, edge- and vertex-manifold and oriented: a polygon mesh.
   PMP::polygon_soup_to_polygon_mesh(points, tris, impl_->sm);
   if (!CGAL::is_closed(impl_->sm)) throw Error(ErrorCode::VolumeData, prefix + "the mesh is not closed");
@@ -287,6 +315,7 @@ ClosedMesh::ClosedMesh(const Mesh& mesh, const std::string& source, std::vector<
 ClosedMesh::~ClosedMesh() = default;
 
 std::array<double, 3> ClosedMesh::lo() const { return impl_->lo; }
+const std::vector<double>& ClosedMesh::component_extents() const { return impl_->component_extents; }
 std::array<double, 3> ClosedMesh::hi() const { return impl_->hi; }
 size_t ClosedMesh::vertex_count() const { return impl_->sm.number_of_vertices(); }
 size_t ClosedMesh::triangle_count() const { return impl_->sm.number_of_faces(); }

@@ -48,6 +48,8 @@ class ClosedMesh {
   std::array<double, 3> hi() const;
   size_t vertex_count() const;
   size_t triangle_count() const;
+  // Largest bounding-box side of each connected component.
+  const std::vector<double>& component_extents() const;
 
   // Narrow-band negated signed distance at the grid points, as f32 in host
   // byte order: out[4 * (i + nx*(j + ny*k))] holds v = -signed distance of

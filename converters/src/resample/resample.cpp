@@ -128,6 +128,13 @@ isc::File resample(const ImportedMesh& in, const ToIscOptions& o, ToIscReport* r
                        fmt(stats.band) + " = 1.5 voxels of the surface, clamped beyond; " +
                        std::to_string(stats.distance_evaluations) + " point-triangle distances, " +
                        std::to_string(stats.side_queries) + " inside tests)");
+  size_t small = 0;
+  for (double e : mesh.component_extents()) small += e < hmax;
+  if (small > 0) {
+    r->notices.push_back(std::to_string(small) + " of the mesh's " + std::to_string(mesh.component_extents().size()) +
+                         " connected components are smaller than a voxel and may vanish; the Hausdorff distance "
+                         "then includes their distance to the nearest surface that remains");
+  }
   if (decoded.triangle_count() == 0) {
     r->hausdorff = std::numeric_limits<double>::infinity();
     r->notices.push_back("the surface vanished at this resolution: the mesh is thinner than a voxel everywhere");

@@ -41,6 +41,8 @@ namespace isc::convert::detail {
 namespace {
 
 using isc::detail::CodeList;
+using isc::detail::morton_key;
+using isc::detail::quantize_t;
 using isc::detail::decode_code_list;
 using isc::detail::pack_surface;
 using isc::detail::polygonize;
@@ -59,21 +61,6 @@ std::string fmt(double v) {
 }
 std::string fmt3(const std::array<double, 3>& v) { return fmt(v[0]) + ", " + fmt(v[1]) + ", " + fmt(v[2]); }
 
-uint64_t spread3(uint64_t v) {
-  v &= 0xFFFF;
-  v = (v | (v << 16)) & 0x0000FF0000FFull;
-  v = (v | (v << 8)) & 0x00F00F00F00Full;
-  v = (v | (v << 4)) & 0x0C30C30C30C3ull;
-  v = (v | (v << 2)) & 0x249249249249ull;
-  return v;
-}
-uint64_t morton(uint32_t i, uint32_t j, uint32_t k) { return spread3(i) | (spread3(j) << 1) | (spread3(k) << 2); }
-
-uint16_t quantize(double t, int m) {  // §8.2
-  const uint32_t levels = uint32_t(1) << m;
-  double q = std::floor(std::min(std::max(t, 0.0), 1.0) * double(levels));
-  return uint16_t(std::min(q, double(levels - 1)));
-}
 
 struct EdgeRec {
   double t = 0, tmin = 0, tmax = 0;
@@ -153,7 +140,7 @@ class Transcoder {
 };
 
 uint16_t Transcoder::qcode(size_t p, int a) const {
-  if (flags_[p] & (1u << a)) return quantize(edges_.at(uint64_t(p) * 3 + uint64_t(a)).t, m_);
+  if (flags_[p] & (1u << a)) return quantize_t(edges_.at(uint64_t(p) * 3 + uint64_t(a)).t, m_, true);
   if (flags_[p] & kMergedFlag) return 0;                     // crossing at the lower end: t = 0
   return uint16_t((uint32_t(1) << m_) - 1);                  // at the upper end: t = 1
 }
@@ -378,7 +365,7 @@ void Transcoder::build_code_list(CodeList* list, bool* origin_inside) {
           if (crossed) sym |= uint8_t(1u << a);
           else if (flags_[p] & (1u << a)) ++strict_uncrossed;
         }
-        if (sym) entries.push_back({morton(i, j, k), p, sym});
+        if (sym) entries.push_back({morton_key(i, j, k), p, sym});
       }
   for (const auto& [p, r] : points_) {
     uint32_t c[3];

@@ -18,6 +18,14 @@ struct CodeList {
   std::vector<uint16_t> tcodes;                 // q per crossed edge, point order then x, y, z
 };
 
+// §10.1: octree preorder is Morton order, x in the lowest bit (16 bits per axis).
+uint64_t morton_key(uint32_t i, uint32_t j, uint32_t k);
+uint32_t compact3(uint64_t key);  // one axis of a Morton key: compact3(key >> axis)
+
+// §8.2 quantizer: q = min(floor(t * 2^m), 2^m - 1), t < 0 as 0; a NaN t (an
+// end NaN or padding, §8.3) is put at the inside end.
+uint16_t quantize_t(double t, int m, bool lower_end_inside);
+
 // §10.1 octree depth: smallest d >= 1 with 2^d >= max dimension.
 int octree_depth(const std::array<uint32_t, 3>& dims);
 

@@ -12,10 +12,9 @@
 
 namespace isc {
 namespace detail {
-namespace {
 
 // Spreads the 16 low bits of v to every third bit.
-uint64_t spread3(uint64_t v) {
+static uint64_t spread3(uint64_t v) {
   v &= 0xFFFF;
   v = (v | (v << 16)) & 0x0000FF0000FFull;
   v = (v | (v << 8)) & 0x00F00F00F00Full;
@@ -35,17 +34,11 @@ uint32_t compact3(uint64_t v) {
 }
 
 // §10.1: octree preorder is Morton order with x in the lowest bit.
-uint64_t morton(uint32_t i, uint32_t j, uint32_t k) { return spread3(i) | (spread3(j) << 1) | (spread3(k) << 2); }
-
-struct Entry {
-  uint64_t key;
-  uint32_t first_t;
-  uint8_t symbol;
-};
+uint64_t morton_key(uint32_t i, uint32_t j, uint32_t k) { return spread3(i) | (spread3(j) << 1) | (spread3(k) << 2); }
 
 // §8.2 quantizer. `t` is NaN when an end is NaN or -inf; the crossing is
 // then put at the inside end, like a padding point (§8.3).
-uint16_t quantize(double t, int m, bool lower_end_inside) {
+uint16_t quantize_t(double t, int m, bool lower_end_inside) {
   const uint32_t levels = uint32_t(1) << m;
   if (std::isnan(t)) return lower_end_inside ? 0 : uint16_t(levels - 1);
   if (t < 0) t = 0;
@@ -53,6 +46,14 @@ uint16_t quantize(double t, int m, bool lower_end_inside) {
   if (q > double(levels - 1)) q = double(levels - 1);
   return uint16_t(q);
 }
+
+namespace {
+
+struct Entry {
+  uint64_t key;
+  uint32_t first_t;
+  uint8_t symbol;
+};
 
 // Coded slice K as doubles; padding points (--close, §8.3) are NaN, which is
 // outside for every isovalue and makes t NaN (quantized at the inside end).
@@ -94,9 +95,9 @@ void scan(const Volume& vol, double c, int m, bool close, std::vector<Entry>* en
         if (ry && ((vq[1] = ry[I]) >= c) != ip) sym |= 2;
         if (rz && ((vq[2] = rz[I]) >= c) != ip) sym |= 4;
         if (!sym) continue;
-        entries->push_back(Entry{morton(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym});
+        entries->push_back(Entry{morton_key(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym});
         for (int a = 0; a < 3; ++a)
-          if (sym & (1 << a)) tcodes->push_back(quantize((c - vp) / (vq[a] - vp), m, ip));  // §8.2
+          if (sym & (1 << a)) tcodes->push_back(quantize_t((c - vp) / (vq[a] - vp), m, ip));  // §8.2
       }
     }
     std::swap(cur, nxt);
