@@ -25,7 +25,9 @@ foreach(src ${ISC_CONVERT_TOOLS})
 endforeach()
 
 # `isc decode -o x.glb|.gltf|.wrl` goes through the same exporters.
+# `isc convert IN OUT` dispatches to the named commands' drivers (tools/tool_specs.h).
 if(TARGET isc_cli)
-  target_link_libraries(isc_cli PRIVATE isc_convert)
+  target_link_libraries(isc_cli PRIVATE isc_convert nlohmann_json::nlohmann_json)
+  target_include_directories(isc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
   target_compile_definitions(isc_cli PRIVATE ISC_HAVE_CONVERT=1)
 endif()

@@ -1,9 +1,4 @@
-// gltf2isc: glTF 2.0 / GLB mesh -> .isc (transcode or resample).
-#include "import_tool.h"
+// gltf2isc: thin entry point; the driver is import_tool.h, the spec tool_specs.h.
+#include "tool_specs.h"
 
-int main(int argc, char** argv) {
-  using namespace isc::convert;
-  return tool::run_import_tool(argc, argv,
-                               {"gltf2isc", "gltf2isc: convert the meshes of a glTF 2.0 scene into an .isc file",
-                                {".gltf", ".glb"}, "Input .gltf or .glb file"});
-}
+int main(int argc, char** argv) { return isc::convert::tool::run_import_tool(argc, argv, isc::convert::tool::gltf2isc_spec()); }

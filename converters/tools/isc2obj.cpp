@@ -1,9 +1,4 @@
-// isc2obj: .isc -> Wavefront OBJ (one object per surface).
-#include "export_tool.h"
+// isc2obj: thin entry point; the driver is export_tool.h, the spec tool_specs.h.
+#include "tool_specs.h"
 
-int main(int argc, char** argv) {
-  using namespace isc::convert;
-  return tool::run_export_tool(argc, argv,
-                               {"isc2obj", "isc2obj: write the isosurfaces of an .isc file as Wavefront OBJ",
-                                {ExportFormat::Obj}, "Output .obj", /*embed_option=*/false});
-}
+int main(int argc, char** argv) { return isc::convert::tool::run_export_tool(argc, argv, isc::convert::tool::isc2obj_spec()); }

@@ -1,9 +1,4 @@
-// isc2vrml: .isc -> VRML97 (one Shape per surface).
-#include "export_tool.h"
+// isc2vrml: thin entry point; the driver is export_tool.h, the spec tool_specs.h.
+#include "tool_specs.h"
 
-int main(int argc, char** argv) {
-  using namespace isc::convert;
-  return tool::run_export_tool(argc, argv,
-                               {"isc2vrml", "isc2vrml: write the isosurfaces of an .isc file as VRML97",
-                                {ExportFormat::Vrml}, "Output .wrl", /*embed_option=*/false});
-}
+int main(int argc, char** argv) { return isc::convert::tool::run_export_tool(argc, argv, isc::convert::tool::isc2vrml_spec()); }

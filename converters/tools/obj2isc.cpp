@@ -1,9 +1,4 @@
-// obj2isc: Wavefront OBJ mesh -> .isc (transcode or resample).
-#include "import_tool.h"
+// obj2isc: thin entry point; the driver is import_tool.h, the spec tool_specs.h.
+#include "tool_specs.h"
 
-int main(int argc, char** argv) {
-  using namespace isc::convert;
-  return tool::run_import_tool(argc, argv,
-                               {"obj2isc", "obj2isc: convert a Wavefront OBJ mesh into an .isc file", {".obj"},
-                                "Input .obj file"});
-}
+int main(int argc, char** argv) { return isc::convert::tool::run_import_tool(argc, argv, isc::convert::tool::obj2isc_spec()); }

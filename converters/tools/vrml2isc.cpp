@@ -1,9 +1,4 @@
-// vrml2isc: VRML97 mesh -> .isc (transcode or resample).
-#include "import_tool.h"
+// vrml2isc: thin entry point; the driver is import_tool.h, the spec tool_specs.h.
+#include "tool_specs.h"
 
-int main(int argc, char** argv) {
-  using namespace isc::convert;
-  return tool::run_import_tool(argc, argv,
-                               {"vrml2isc", "vrml2isc: convert the IndexedFaceSets of a VRML97 world into an .isc file",
-                                {".wrl", ".vrml"}, "Input .wrl or .vrml file"});
-}
+int main(int argc, char** argv) { return isc::convert::tool::run_import_tool(argc, argv, isc::convert::tool::vrml2isc_spec()); }

@@ -9,6 +9,9 @@
 
 #include "cli_common.h"
 #include "isc/isc.h"
+#ifdef ISC_HAVE_CONVERT
+#include "tool_specs.h"  // converters/tools: `isc convert`
+#endif
 
 namespace {
 
@@ -24,6 +27,10 @@ void print_error(const std::string& message) { std::fprintf(stderr, "isc: error:
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef ISC_HAVE_CONVERT
+  // `isc convert IN OUT ...`: the same drivers as isc2gltf, obj2isc, ... chosen by extension.
+  if (argc >= 2 && std::string(argv[1]) == "convert") return isc::convert::tool::run_convert(argc - 1, argv + 1);
+#endif
   CLI::App app{"isc: compressed isosurfaces of regular-grid volumes (.isc files)", "isc"};
   // Before any subcommand is added: subcommands copy it.
   app.failure_message([](const CLI::App*, const CLI::Error& e) {
@@ -32,6 +39,12 @@ int main(int argc, char** argv) {
   });
   app.set_version_flag("--version", version_text());
   app.require_subcommand(1);
+#ifdef ISC_HAVE_CONVERT
+  app.add_subcommand("convert",
+                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl, or .obj/.gltf/.glb/.wrl -> .isc "
+                     "(see 'isc convert --help')")
+      ->allow_extras();
+#endif
   app.footer("Exit codes: 0 ok, 1 usage error, 2 input error, 3 output error (exists without --force,\n"
              "cannot write), 4 internal error. Errors are printed as 'isc: error: MESSAGE'.");
 

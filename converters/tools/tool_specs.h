@@ -1,0 +1,67 @@
+// The six named converter commands and `isc convert`, which picks one of them
+// by the file extensions: one table, so the named commands and `isc convert`
+// cannot drift apart.
+#ifndef ISC_CONVERT_TOOLS_TOOL_SPECS_H
+#define ISC_CONVERT_TOOLS_TOOL_SPECS_H
+
+#include <string>
+
+#include "export_tool.h"
+#include "import_tool.h"
+
+namespace isc::convert::tool {
+
+inline ToolSpec isc2gltf_spec() {
+  return {"isc2gltf", "isc2gltf: write the isosurfaces of an .isc file as glTF 2.0 (one mesh and node per surface)",
+          {ExportFormat::Glb, ExportFormat::Gltf}, "Output .glb (binary) or .gltf (JSON with NAME.bin, or --embed)",
+          /*embed_option=*/true};
+}
+inline ToolSpec isc2obj_spec() {
+  return {"isc2obj", "isc2obj: write the isosurfaces of an .isc file as Wavefront OBJ", {ExportFormat::Obj},
+          "Output .obj", /*embed_option=*/false};
+}
+inline ToolSpec isc2vrml_spec() {
+  return {"isc2vrml", "isc2vrml: write the isosurfaces of an .isc file as VRML97", {ExportFormat::Vrml},
+          "Output .wrl", /*embed_option=*/false};
+}
+inline ImportToolSpec obj2isc_spec() {
+  return {"obj2isc", "obj2isc: convert a Wavefront OBJ mesh into an .isc file", {".obj"}, "Input .obj file"};
+}
+inline ImportToolSpec gltf2isc_spec() {
+  return {"gltf2isc", "gltf2isc: convert the meshes of a glTF 2.0 scene into an .isc file", {".gltf", ".glb"},
+          "Input .gltf or .glb file"};
+}
+inline ImportToolSpec vrml2isc_spec() {
+  return {"vrml2isc", "vrml2isc: convert the IndexedFaceSets of a VRML97 world into an .isc file", {".wrl", ".vrml"},
+          "Input .wrl or .vrml file"};
+}
+
+// `isc convert IN OUT [options]`: argv[0] is "convert". .isc input -> the
+// exporter of OUT's extension; mesh input -> the importer of IN's extension.
+inline int run_convert(int argc, char** argv) {
+  std::vector<std::string> pos;
+  for (int i = 1; i < argc; ++i)
+    if (argv[i][0] != '-') pos.push_back(argv[i]);
+  auto ext = [](const std::string& p) { return import_detail::lower_ext(p); };
+  if (pos.size() >= 2) {
+    const std::string in = ext(pos[0]), out = ext(pos[1]);
+    if (in == ".isc") {
+      if (out == ".glb" || out == ".gltf") return run_export_tool(argc, argv, isc2gltf_spec());
+      if (out == ".obj") return run_export_tool(argc, argv, isc2obj_spec());
+      if (out == ".wrl") return run_export_tool(argc, argv, isc2vrml_spec());
+    } else if (out == ".isc") {
+      if (in == ".obj") return run_import_tool(argc, argv, obj2isc_spec());
+      if (in == ".gltf" || in == ".glb") return run_import_tool(argc, argv, gltf2isc_spec());
+      if (in == ".wrl" || in == ".vrml") return run_import_tool(argc, argv, vrml2isc_spec());
+    }
+  }
+  std::fprintf(stderr,
+               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj or .wrl/.vrml\n"
+               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl [--normals] [--scale S] [--surface N] [--force]\n"
+               "  isc convert IN.obj|.gltf|.glb|.wrl OUT.isc [--method auto|transcode|resample] [--tbits M] [--force]\n");
+  return kExitUsage;
+}
+
+}  // namespace isc::convert::tool
+
+#endif
