@@ -465,7 +465,7 @@ TEST(VolumeNifti, Ch2Template) {
   EXPECT_EQ(v.scale_slope, 1.0);
   EXPECT_EQ(v.scale_inter, 0.0);
   EXPECT_EQ(v.units, "");  // xyzt_units = 0
-  EXPECT_EQ(v.modality, "spm - algebra");
+  EXPECT_EQ(v.description, "spm - algebra");
   auto at = [&](size_t i, size_t j, size_t k) { return v.value((k * 217 + j) * 181 + i); };
   EXPECT_EQ(at(90, 108, 90), 33);
   EXPECT_EQ(at(60, 100, 80), 113);
@@ -611,7 +611,7 @@ TEST_F(VolumeReaders, NiftiHeaderFields) {
   EXPECT_EQ(v.scale_slope, 0.5);
   EXPECT_EQ(v.scale_inter, -10);
   EXPECT_EQ(v.units, "um");
-  EXPECT_EQ(v.modality, "CT head");
+  EXPECT_EQ(v.description, "CT head");
   const double m[3][4] = {{0, -2, 0, 10}, {3, 0, 0, 20}, {0, 0, 4, 30}};
   expect_affine(v.affine, m);
   // scl_slope 0 means no scaling, whatever scl_inter says.

@@ -91,6 +91,7 @@ int run_encode(const EncodeArgs& a) {
   options.close = a.close;
   add_meta(options, "source", basename_of(a.input));
   add_meta(options, "modality", volume.modality);
+  add_meta(options, "description", volume.description);
   add_meta(options, "units", volume.units);
   add_meta(options, "software", std::string("libisc ") + kLibraryVersion);
 

@@ -35,7 +35,7 @@ std::array<double, 3> spacing_of(const Affine& a) {
 
 std::string lossless_text(const Grid& g, const Surface& s) {
   const int m = s.tbits;
-  const std::string accuracy = format("topology exact, vertices within 2^-%d of an edge", m + 1);
+  const std::string accuracy = format("signs and crossed edges exact, vertices within 2^-%d of an edge", m + 1);
   if (!voxel_type_is_integer(g.voxel_type)) {
     return format("m=%d (%s voxels): %s", m, voxel_type_name(g.voxel_type), accuracy.c_str());
   }

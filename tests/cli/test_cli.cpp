@@ -251,7 +251,7 @@ TEST_F(Cli, InfoText) {
   EXPECT_NE(r4.out.find("bits per vertex"), std::string::npos);
   const RunResult r8 = isc({"info", path("m8.isc")});
   ASSERT_EQ(r8.rc, 0) << r8.err;
-  EXPECT_NE(r8.out.find("m=8 reaches the 8-bit voxel depth: the seed's lossless setting (spec §8.2): topology exact, "
+  EXPECT_NE(r8.out.find("m=8 reaches the 8-bit voxel depth: the seed's lossless setting (spec §8.2): signs and crossed edges exact, "
                         "vertices within 2^-9 of an edge"),
             std::string::npos)
       << r8.out;

@@ -40,7 +40,8 @@ struct Volume {
   std::string source;    // file name the volume came from
   std::string format;    // "nifti", "nrrd", "metaimage", "vti", "raw"
   std::string units;     // spatial units, e.g. "mm", or empty when unknown
-  std::string modality;  // when the header says (e.g. NIfTI descrip), else empty
+  std::string modality;     // when the header names one (MetaImage Modality), else empty
+  std::string description;  // free-text header description (NIfTI descrip), else empty
 
   size_t voxel_count() const { return size_t(dims[0]) * dims[1] * dims[2]; }
   double value(size_t index) const;  // voxel `index` as double (exact for all types but i64-range)

@@ -261,7 +261,7 @@ Volume read_nifti(const std::string& path) {
       const uint8_t c = h.b[kDescrip + i];
       d += (c >= 0x20 && c < 0x7f) ? char(c) : '?';
     }
-    vol.modality = trim(d);
+    vol.description = trim(d);  // free text, not a modality
   }
   vol.source = path;
   vol.format = "nifti";
