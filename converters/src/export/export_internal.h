@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "util/text_out.h"
 #include "isc/convert/mesh_export.h"
 #include "util/atomic_file.h"
 
@@ -103,17 +104,8 @@ class TextBuffer {
   char* end_;
 };
 
-// %.9g: nine significant digits round-trip every float32. At most 15 bytes.
-inline char* put_float(char* p, float v) {
-#if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
-  return std::to_chars(p, p + 32, v, std::chars_format::general, 9).ptr;
-#else
-  return p + std::snprintf(p, 32, "%.9g", static_cast<double>(v));
-#endif
-}
-
-// At most 20 bytes.
-inline char* put_uint(char* p, uint64_t v) { return std::to_chars(p, p + 24, v).ptr; }
+using isc::detail::put_float;  // util/text_out.h
+using isc::detail::put_uint;
 
 // "x y z" with single spaces; at most 47 bytes.
 inline char* put_vec3(char* p, const float* v) {

@@ -3,6 +3,7 @@
 // Speed matters (decoded surfaces have millions of triangles), so numbers are
 // formatted with std::to_chars into a 1 MiB buffer that goes to the
 // AtomicWriter in large blocks; no iostreams, no per-number system calls.
+#include "util/text_out.h"
 #include "isc/mesh_io.h"
 
 #include <algorithm>
@@ -56,16 +57,8 @@ class BufferedOutput {
   size_t used_ = 0;
 };
 
-// %.9g: nine significant digits round-trip every float32.
-inline char* put_float(char* p, float v) {
-#if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
-  return std::to_chars(p, p + 32, v, std::chars_format::general, 9).ptr;
-#else
-  return p + std::snprintf(p, 32, "%.9g", static_cast<double>(v));
-#endif
-}
-
-inline char* put_uint(char* p, uint64_t v) { return std::to_chars(p, p + 24, v).ptr; }
+using isc::detail::put_float;  // util/text_out.h
+using isc::detail::put_uint;
 
 inline char* put_u32_le(char* p, uint32_t v) {
   p[0] = static_cast<char>(v & 0xff);
