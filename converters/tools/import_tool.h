@@ -33,6 +33,7 @@
 #include <nlohmann/json.hpp>
 
 #include "isc/convert/mesh_import.h"
+#include "util/path.h"
 #include "isc/convert/mesh_to_isc.h"
 #include "isc/isc.h"
 
@@ -49,14 +50,7 @@ struct ImportToolSpec {
 
 namespace import_detail {
 
-inline std::string lower_ext(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  const size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot);
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
+inline std::string lower_ext(const std::string& path) { return isc::detail::lower_extension(path); }
 
 inline const char* method_name(Method m) {
   switch (m) {

@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 
+#include "util/path.h"
 #include "export/export_internal.h"
 #include "isc/convert/mesh_export.h"
 #include "util/atomic_file.h"
@@ -14,14 +15,7 @@
 namespace isc::convert {
 namespace {
 
-std::string lower_extension(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  const size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
+using isc::detail::lower_extension;  // util/path.h
 
 [[noreturn]] void invalid(const std::string& message) { throw Error(ErrorCode::InvalidArgument, message); }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "util/path.h"
 #include "import/import_internal.h"
 
 namespace isc::convert {
@@ -174,14 +175,7 @@ bool parse_int64(const char* begin, const char* end, int64_t* out) {
 
 namespace {
 
-std::string lower_extension(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  const size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot);
-  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
+using isc::detail::lower_extension;  // util/path.h
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 // Speed matters (decoded surfaces have millions of triangles), so numbers are
 // formatted with std::to_chars into a 1 MiB buffer that goes to the
 // AtomicWriter in large blocks; no iostreams, no per-number system calls.
+#include "util/path.h"
 #include "util/text_out.h"
 #include "isc/mesh_io.h"
 
@@ -82,14 +83,7 @@ constexpr bool host_is_little_endian() {
 #endif
 }
 
-std::string lower_extension(const std::string& path) {
-  const size_t slash = path.find_last_of('/');
-  const size_t dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
+using isc::detail::lower_extension;  // util/path.h
 
 std::string sanitize_name(const std::string& name) {
   std::string out = name;
