@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "codec/codelist.h"
+#include "format/bytes.h"
 #include "format/container.h"
 #include "sha256.h"
 
@@ -27,27 +28,17 @@ namespace isc::conformance {
 namespace {
 
 using Bytes = std::vector<uint8_t>;
+using detail::get_f64;  // format/bytes.h
+using detail::get_u32;
+using detail::put_f64;
+using detail::put_u16;
+using detail::put_u32;
 using Dims = std::array<uint32_t, 3>;
 
 [[noreturn]] void die(const std::string& what) { throw std::runtime_error("isc_conformance_gen: " + what); }
 
 // ---- Little-endian edits (§1.2) ---------------------------------------------
 
-void put_u16(Bytes& b, size_t at, uint16_t v) {
-  b.at(at) = uint8_t(v);
-  b.at(at + 1) = uint8_t(v >> 8);
-}
-void put_u32(Bytes& b, size_t at, uint32_t v) {
-  for (int s = 0; s < 4; ++s) b.at(at + s) = uint8_t(v >> (8 * s));
-}
-void put_f64(Bytes& b, size_t at, double d) {
-  uint64_t u;
-  std::memcpy(&u, &d, 8);
-  for (int s = 0; s < 8; ++s) b.at(at + s) = uint8_t(u >> (8 * s));
-}
-uint32_t get_u32(const Bytes& b, size_t at) {
-  return uint32_t(b.at(at)) | uint32_t(b.at(at + 1)) << 8 | uint32_t(b.at(at + 2)) << 16 | uint32_t(b.at(at + 3)) << 24;
-}
 void append_u32(Bytes& b, uint32_t v) {
   for (int s = 0; s < 4; ++s) b.push_back(uint8_t(v >> (8 * s)));
 }

@@ -18,12 +18,18 @@
 #include <random>
 
 #include "codec/codelist.h"
+#include "format/bytes.h"
 #include "mesh_checks.h"
 
 namespace isc {
 namespace {
 
 using Bytes = std::vector<uint8_t>;
+using detail::get_f64;  // format/bytes.h
+using detail::get_u32;
+using detail::put_f64;
+using detail::put_u16;
+using detail::put_u32;
 using test::make_volume;
 
 // ---- Chunk-level helpers (§4), independent of the library's writer ----------
@@ -33,27 +39,6 @@ struct Chunk {
   Bytes payload;
 };
 
-uint32_t get_u32(const Bytes& b, size_t at) {
-  return uint32_t(b.at(at)) | uint32_t(b.at(at + 1)) << 8 | uint32_t(b.at(at + 2)) << 16 | uint32_t(b.at(at + 3)) << 24;
-}
-void put_u16(Bytes& b, size_t at, uint16_t v) {
-  b.at(at) = uint8_t(v);
-  b.at(at + 1) = uint8_t(v >> 8);
-}
-void put_u32(Bytes& b, size_t at, uint32_t v) {
-  for (int s = 0; s < 4; ++s) b.at(at + s) = uint8_t(v >> (8 * s));
-}
-void put_f64(Bytes& b, size_t at, double d) {
-  uint64_t u;
-  std::memcpy(&u, &d, 8);
-  for (int s = 0; s < 8; ++s) b.at(at + s) = uint8_t(u >> (8 * s));
-}
-double get_f64(const Bytes& b, size_t at) {
-  uint64_t u = uint64_t(get_u32(b, at)) | uint64_t(get_u32(b, at + 4)) << 32;
-  double d;
-  std::memcpy(&d, &u, 8);
-  return d;
-}
 
 uint32_t crc(const std::string& type, const Bytes& payload) {
   uLong c = crc32(0L, reinterpret_cast<const Bytef*>(type.data()), 4);

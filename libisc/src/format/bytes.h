@@ -21,6 +21,30 @@ inline double load_f64(const uint8_t* p) {
   return d;
 }
 
+// Checked little-endian edits of a byte buffer (test-vector generation and
+// tests); out-of-range offsets throw std::out_of_range.
+inline void put_u16(std::vector<uint8_t>& b, size_t at, uint16_t v) {
+  b.at(at) = uint8_t(v);
+  b.at(at + 1) = uint8_t(v >> 8);
+}
+inline void put_u32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
+  for (int s = 0; s < 4; ++s) b.at(at + s) = uint8_t(v >> (8 * s));
+}
+inline void put_f64(std::vector<uint8_t>& b, size_t at, double d) {
+  uint64_t u;
+  std::memcpy(&u, &d, 8);
+  for (int s = 0; s < 8; ++s) b.at(at + s) = uint8_t(u >> (8 * s));
+}
+inline uint32_t get_u32(const std::vector<uint8_t>& b, size_t at) {
+  return uint32_t(b.at(at)) | uint32_t(b.at(at + 1)) << 8 | uint32_t(b.at(at + 2)) << 16 | uint32_t(b.at(at + 3)) << 24;
+}
+inline double get_f64(const std::vector<uint8_t>& b, size_t at) {
+  uint64_t u = uint64_t(get_u32(b, at)) | uint64_t(get_u32(b, at + 4)) << 32;
+  double d;
+  std::memcpy(&d, &u, 8);
+  return d;
+}
+
 class ByteWriter {
  public:
   std::vector<uint8_t>& bytes() { return out_; }
