@@ -60,6 +60,53 @@ class Lines {
 inline int popcount3(unsigned s) { return int((s & 1) + ((s >> 1) & 1) + ((s >> 2) & 1)); }
 inline int bit_length(uint32_t v) { return v ? 32 - __builtin_clz(v) : 0; }
 
+// For each key and child c: per axis a (2 bits at 2a), the axis b whose
+// square derives bit a (the first in x, y, z order), or 3 when bit a is
+// coded (or outside). 512 x 8 bytes.
+struct DerivedTable {
+  uint8_t v[512][8];
+  constexpr DerivedTable() : v() {
+    for (unsigned key = 0; key < 512; ++key)
+      for (int c = 0; c < 8; ++c) {
+        unsigned packed = 0;
+        for (int a = 0; a < 3; ++a) {
+          int from = 3;
+          for (int j = 0; j < 2 && from == 3; ++j) {
+            const int b = j == 0 ? (a == 0 ? 1 : 0) : (a == 2 ? 1 : 2);
+            const int ca = (c >> a) & 1, cb = (c >> b) & 1;
+            bool derived = false;
+            if (cb)  // p_b odd: its borrow is at 3*0 + b
+              derived = !ca && b > a;  // p_a odd carries at >= 3 + a > b
+            else if (!((key >> b) & 1))
+              derived = false;  // p_b = 0 has no borrow
+            else
+              derived = ca ? ((key >> (3 + 2 * a + j)) & 1) != 0 : true;  // even p_b borrows at >= 3 + b > a
+            if (derived) from = b;
+          }
+          packed |= unsigned(from) << (2 * a);
+        }
+        v[key][c] = uint8_t(packed);
+      }
+  }
+};
+constexpr DerivedTable kDerived{};
+
+// §6.4.4 context of a coded bit, without the "earlier bit is 1" flag (4):
+// indexed by axis a and the symbols of p - e_a, p - e_a1, p - e_a2.
+struct SymbolContextTable {
+  uint8_t v[3][512];
+  constexpr SymbolContextTable() : v() {
+    for (int a = 0; a < 3; ++a)
+      for (unsigned s = 0; s < 512; ++s) {
+        const unsigned sa = s & 7, s1 = (s >> 3) & 7, s2 = s >> 6;
+        const int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+        v[a][s] = uint8_t(((((a * 2 + ((sa >> a) & 1)) * 4 + ((s1 >> a) & 1) + 2 * ((s2 >> a) & 1)) * 2) * 4) +
+                          ((s1 >> a1) & 1) + 2 * ((s2 >> a2) & 1));
+      }
+  }
+};
+constexpr SymbolContextTable kSymbolCtx{};
+
 template <bool kEncode>
 class Walker {
  public:
@@ -89,10 +136,13 @@ class Walker {
   std::string name;
 
   CodeList out;  // decoded (or re-built) code list
-  // Per decoded point: the points p - e_a (-1 if none), and first vertex << 3 | symbol.
+  // Per decoded point: the points p - e_a (-1 if none), its q-values per axis
+  // and its symbol, so that a prediction reads one record per neighbour.
   struct Rec {
     int32_t nb[3];
-    uint32_t vs;
+    uint16_t q[3];
+    uint8_t sym;
+    uint8_t unused;
   };
   std::vector<Rec> rec;
   uint64_t octree_bits = 0;  // bits the §10.1 stream of this list has
@@ -134,11 +184,8 @@ class Walker {
     const LineEntry e = lines_[a].get(line_of(r, a));
     return e.index1 && e.coord == r[a] ? (e.sym >> bit) & 1 : 0;
   }
-  int crossed(int32_t n, int a) const { return n >= 0 ? (rec[size_t(n)].vs >> a) & 1 : 0; }
-  int32_t q_of(int32_t n, int a) const {
-    const uint32_t vs = rec[size_t(n)].vs;
-    return out.tcodes[(vs >> 3) + uint32_t(popcount3(vs & ((1u << a) - 1)))];
-  }
+  int crossed(int32_t n, int a) const { return n >= 0 ? (rec[size_t(n)].sym >> a) & 1 : 0; }
+  int32_t q_of(int32_t n, int a) const { return rec[size_t(n)].q[a]; }
   int32_t nb_of(int32_t n, int b) const { return rec[size_t(n)].nb[b]; }
 
   // §10.1 traversal of a node whose bit is 1; children above the leaves are
@@ -183,148 +230,237 @@ class Walker {
 
   // §6.4.3: crossed edges entering the 2-block at o through its -x, -y, -z faces (0..3, capped).
   int entering(const Pt& o) const {
-    int n = 0;
-    for (int a = 0; a < 3; ++a) {
-      if (o[a] == 0) continue;
-      const int b = a == 0 ? 1 : 0, c = a == 2 ? 1 : 2;
-      for (uint32_t u = 0; u < 2; ++u)
-        for (uint32_t v = 0; v < 2; ++v) {
-          Pt r = o;
-          --r[a];
-          r[b] += u;
-          r[c] += v;
-          if (r[b] >= dims_[b] || r[c] >= dims_[c]) continue;
-          n += crossed_at(r, a, a);
-        }
-    }
-    return std::min(n, 3);
+    const int n = entering_axis<0>(o) + entering_axis<1>(o) + entering_axis<2>(o);
+    return n < 3 ? n : 3;
   }
+  // The four edges (r, a), r = o - e_a + u e_b + v e_c, lie on the lines along
+  // a through (o_b + u, o_c + v); r is the last decoded point of its line when
+  // it is a point (the block at o follows it).
+  template <int A>
+  int entering_axis(const Pt& o) const {
+    constexpr int B = A == 0 ? 1 : 0, Cc = A == 2 ? 1 : 2;  // line_of's (u, v) axes
+    if (o[A] == 0) return 0;
+    const uint16_t want = uint16_t(o[A] - 1);
+    const uint64_t base = uint64_t(o[B]) + stride_[A] * o[Cc];
+    const bool u1 = o[B] + 1 < dims_[B], v1 = o[Cc] + 1 < dims_[Cc];
+    auto hit = [&](uint64_t line) {
+      const LineEntry e = lines_[A].get(line);
+      return e.index1 && e.coord == want ? (e.sym >> A) & 1 : 0;
+    };
+    int n = hit(base);
+    if (u1) n += hit(base + 1);
+    if (v1) n += hit(base + stride_[A]);
+    if (u1 && v1) n += hit(base + 1 + stride_[A]);
+    return n;
+  }
+
+  // §6.4.4 for the in-grid leaves of the 2-block at o, child numbers in
+  // increasing order. Everything that depends only on the block is worked out
+  // once: which symbol bits are outside, which are derived and from which axis
+  // b (kDerived, from the Morton carry and borrow positions). The child number
+  // and the axes are compile-time constants in the leaf code, so a leaf's
+  // lower neighbours inside the block are read from the block's own symbols
+  // without index arithmetic.
+  struct Block {
+    Pt o;
+    unsigned ingrid = 0xFF;  // child c is in the grid
+    unsigned edge_in = 0;    // bit 3c + a: p + e_a is in the grid (the bit is not outside)
+    const uint8_t* dtab = nullptr;
+    int last = 0;
+    bool any = false;
+    uint8_t sym[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // symbols of the block's leaves so far
+    int32_t idx[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  };
 
   void leaves(const Pt& o) {
-    Pt kids[8];
-    int n = 0;
-    for (int c = 0; c < 8; ++c) {
-      Pt q{o[0] + (c & 1), o[1] + ((c >> 1) & 1), o[2] + ((c >> 2) & 1)};
-      if (q[0] < dims_[0] && q[1] < dims_[1] && q[2] < dims_[2]) kids[n++] = q;
+    Block k;
+    k.o = o;
+    for (int a = 0; a < 3; ++a) {
+      const bool up = o[a] + 1 < dims_[a];  // the +1 layer of the block exists
+      const bool up2 = o[a] + 2 < dims_[a];
+      for (int c = 0; c < 8; ++c) {
+        const bool odd = (c >> a) & 1;
+        if (odd && !up) k.ingrid &= ~(1u << c);
+        if (odd ? up2 : up) k.edge_in |= 1u << (3 * c + a);
+      }
     }
-    bool any = false;
-    for (int i = 0; i < n; ++i) {
-      const bool forced = i == n - 1 && !any;  // §10.1: this leaf must be a point
-      if (!forced) ++octree_bits;
-      if (leaf(kids[i], forced)) any = true;
+    k.dtab = kDerived.v[derived_key(o)];
+    k.last = 31 - __builtin_clz(k.ingrid);
+    leaf<0>(k);
+    leaf<1>(k);
+    leaf<2>(k);
+    leaf<3>(k);
+    leaf<4>(k);
+    leaf<5>(k);
+    leaf<6>(k);
+    leaf<7>(k);
+  }
+
+  // §6.4.4 derived bits, per block: key of the comparisons between the Morton
+  // carry position of p_a and the borrow position of p_b that do not depend on
+  // the leaf. Bit b (0..2): o_b != 0. Bit 3 + 2a + j (j-th axis b != a): the
+  // borrow of an even p_b = o_b lies above the carry of an odd p_a = o_a + 1.
+  unsigned derived_key(const Pt& o) const {
+    unsigned key = 0;
+    int carry_odd[3], borrow_even[3];
+    for (int a = 0; a < 3; ++a) {
+      carry_odd[a] = 3 * __builtin_ctz(~(o[a] + 1)) + a;
+      borrow_even[a] = o[a] ? 3 * __builtin_ctz(o[a]) + a : -1;
+      if (o[a]) key |= 1u << a;
+    }
+    for (int a = 0; a < 3; ++a)
+      for (int j = 0; j < 2; ++j) {
+        const int b = j == 0 ? (a == 0 ? 1 : 0) : (a == 2 ? 1 : 2);
+        if (borrow_even[b] > carry_odd[a]) key |= 1u << (3 + 2 * a + j);
+      }
+    return key;
+  }
+
+  // Lower neighbour p - e_a of child C: in the block when bit a of C is 1,
+  // otherwise the last point of p's line along a, if it is at p_a - 1.
+  template <int C, int A>
+  void lower(const Block& k, const Pt& p, int32_t* low, unsigned* ls) const {
+    if constexpr ((C >> A) & 1) {
+      low[A] = k.idx[C - (1 << A)];
+      ls[A] = k.sym[C - (1 << A)];
+    } else {
+      low[A] = -1;
+      ls[A] = 0;
+      if (p[A] == 0) return;
+      const LineEntry e = lines_[A].get(line_of(p, A));
+      if (e.index1 && e.coord + 1u == p[A]) low[A] = int32_t(e.index1 - 1), ls[A] = e.sym;
     }
   }
 
-  // §6.4.4 the symbol of leaf p (0: not a point); appends p when it is one.
-  bool leaf(const Pt& p, bool forced) {
+  // Derived bit of axis A of child C (§6.4.4 rule 2), from the square
+  // p - e_b, p + e_a - e_b, p + e_a, p (§10.4). Returns -1 when the bit is
+  // coded, 0 when it is outside, else 2 + the bit.
+  template <int C, int A>
+  int derived(const Block& k, const Pt& p, const unsigned* ls) const {
+    if (!((k.edge_in >> (3 * C + A)) & 1)) return 0;  // outside
+    const unsigned b = (k.dtab[C] >> (2 * A)) & 3;
+    if (b == 3) return -1;
+    int far;
+    if (!((C >> A) & 1) && ((C >> b) & 1)) {
+      far = (k.sym[C + (1 << A) - (1 << b)] >> b) & 1;  // p + e_a - e_b is in this block
+    } else {
+      Pt r = p;
+      ++r[A];
+      --r[b];
+      far = crossed_at(r, int(b), int(b));
+    }
+    return 2 + ((int((ls[b] >> A) ^ (ls[b] >> b)) & 1) ^ far);
+  }
+
+  // §6.4.4 the leaf of child number C of block k: its symbol, and the point
+  // with its q-values when it is one.
+  template <int C>
+  void leaf(Block& k) {
+    if (!((k.ingrid >> C) & 1)) return;
+    const bool forced = C == k.last && !k.any;  // §10.1: this leaf must be a point
+    if (!forced) ++octree_bits;
+    const Pt p{k.o[0] + (C & 1), k.o[1] + ((C >> 1) & 1), k.o[2] + ((C >> 2) & 1)};
+    int32_t low[3];
+    unsigned ls[3];
+    lower<C, 0>(k, p, low, ls);
+    lower<C, 1>(k, p, low, ls);
+    lower<C, 2>(k, p, low, ls);
     int truth = 0;
     if constexpr (kEncode) {
       if (cursor_ < in->points.size() && in->points[cursor_] == p) truth = in->symbols[cursor_];
     }
-    int32_t low[3];
-    unsigned ls[3];  // symbols of the lower neighbours p - e_a (0 if none)
+    const int d[3] = {derived<C, 0>(k, p, ls), derived<C, 1>(k, p, ls), derived<C, 2>(k, p, ls)};
+    int sym = 0, coded = 0;
     for (int a = 0; a < 3; ++a) {
-      low[a] = -1;
-      ls[a] = 0;
-      if (p[a] == 0) continue;
-      const LineEntry e = lines_[a].get(line_of(p, a));
-      if (e.index1 && e.coord + 1u == p[a]) low[a] = int32_t(e.index1 - 1), ls[a] = e.sym;
-    }
-    // Per axis: 0 = outside the grid, 1 = derived (value in dv), 2 = coded.
-    int kind[3], dv[3] = {0, 0, 0}, last_coded = -1, derived_one = 0;
-    // Interleaved Morton bit positions of p_a's carry and p_b's borrow (§6.4.4).
-    int carry[3], borrow[3];
-    for (int a = 0; a < 3; ++a) {
-      carry[a] = 3 * __builtin_ctz(~p[a]) + a;
-      borrow[a] = p[a] ? 3 * __builtin_ctz(p[a]) + a : -1;
-    }
-    for (int a = 0; a < 3; ++a) {
-      if (p[a] + 1 >= dims_[a]) {
-        kind[a] = 0;
-        continue;
-      }
-      kind[a] = 2;
-      for (int b = 0; b < 3; ++b) {
-        if (b == a || borrow[b] < carry[a]) continue;  // p_b = 0, or key(p + e_a - e_b) > key(p)
-        Pt r = p;
-        ++r[a];
-        --r[b];
-        dv[a] = int(((ls[b] >> a) ^ (ls[b] >> b)) & 1) ^ crossed_at(r, b, b);
-        kind[a] = 1;
-        derived_one |= dv[a];
-        break;
-      }
-      if (kind[a] == 2) last_coded = a;
-    }
-    int sym = 0;
-    for (int a = 0; a < 3; ++a) {
-      int bit = 0;
-      if (kind[a] == 1) {
-        bit = dv[a];
-        if constexpr (kEncode) {
-          if (bit != ((truth >> a) & 1))
-            throw Error(ErrorCode::EdgeSetInconsistent,
-                        "encode: the crossed edges break the square rule at grid point (" + std::to_string(p[0]) + "," +
-                            std::to_string(p[1]) + "," + std::to_string(p[2]) + "): no sign field has them (§10.4)");
-        }
-      } else if (kind[a] == 2) {
-        if (forced && sym == 0 && !derived_one && a == last_coded) {
-          bit = 1;  // §6.4.4: the forced leaf's last coded bit
-        } else {
-          // §6.4.4 context: the axis, the crossings of the three lower neighbours
-          // along a, whether an earlier bit of p is 1, the edges into p.
-          const int c1 = (a + 1) % 3, c2 = (a + 2) % 3;
-          const int ctx = int(
-              (((a * 2 + ((ls[a] >> a) & 1)) * 4 + ((ls[c1] >> a) & 1) + 2 * ((ls[c2] >> a) & 1)) * 2 + (sym != 0)) *
-                  4 +
-              ((ls[c1] >> c1) & 1) + 2 * ((ls[c2] >> c2) & 1));
-          bit = code(1, sm_[ctx], (truth >> a) & 1);
-        }
-      }
-      sym |= bit << a;
+      if (d[a] < 0)
+        coded |= 1 << a;
+      else if (d[a] == 3)
+        sym |= 1 << a;
     }
     if constexpr (kEncode) {
-      if (sym != truth) throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
+      const int derived_mask = 7 & ~coded & ((d[0] > 0) | (d[1] > 0) << 1 | (d[2] > 0) << 2);
+      if ((truth & derived_mask) != sym) fail_square(p);
+    }
+    // §6.4.4: on a forced leaf with nothing set so far, its last coded bit is 1.
+    const int implied = forced && sym == 0 && coded ? 1 << (31 - __builtin_clz(unsigned(coded))) : 0;
+    if (coded & 1) sym |= code_symbol_bit<0>(ls, sym, implied, truth);
+    if (coded & 2) sym |= code_symbol_bit<1>(ls, sym, implied, truth);
+    if (coded & 4) sym |= code_symbol_bit<2>(ls, sym, implied, truth);
+    if constexpr (kEncode) {
+      if (sym != truth) fail_order();
     }
     if (sym == 0) {
-      if (forced) {
-        if constexpr (kEncode) {
-          throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
-        } else {
-          int64_t off = dec[1]->offset();
-          throw Error(ErrorCode::StreamCorrupt,
-                      name + ": symbol stream (byte " + std::to_string(off) +
-                          "): the last leaf of a level-(d-1) node at (" + std::to_string(p[0] & ~1u) + "," +
-                          std::to_string(p[1] & ~1u) + "," + std::to_string(p[2] & ~1u) +
-                          ") decodes no point, but the node's bit is 1 (§6.4.4)",
-                      off);
-        }
-      }
-      return false;
+      if (forced) fail_forced(p);
+      return;
     }
-    // A point: record it, then its q-values (§6.4.5).
+    k.any = true;
+    k.sym[C] = uint8_t(sym);
+    k.idx[C] = int32_t(out.points.size());
+    add_point(p, sym, low);
+  }
+
+  // One coded symbol bit (§6.4.4 rule 3), as the bit at position A.
+  template <int A>
+  int code_symbol_bit(const unsigned* ls, int sym, int implied, int truth) {
+    constexpr int a1 = (A + 1) % 3, a2 = (A + 2) % 3;
+    const int earlier = sym & ((1 << A) - 1);
+    if ((1 << A) == implied && earlier == 0) return 1 << A;
+    const int ctx = kSymbolCtx.v[A][ls[A] | ls[a1] << 3 | ls[a2] << 6] + (earlier != 0) * 4;
+    return code(1, sm_[ctx], (truth >> A) & 1) << A;
+  }
+
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_square(const Pt& p) const {
+    throw Error(ErrorCode::EdgeSetInconsistent, "encode: the crossed edges break the square rule at grid point (" +
+                                                    std::to_string(p[0]) + "," + std::to_string(p[1]) + "," +
+                                                    std::to_string(p[2]) + "): no sign field has them (§10.4)");
+  }
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_order() const {
+    throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
+  }
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_forced(const Pt& p) const {
+    if constexpr (kEncode) fail_order();
+    const int64_t off = dec[1]->offset();
+    throw Error(ErrorCode::StreamCorrupt,
+                name + ": symbol stream (byte " + std::to_string(off) + "): the last leaf of a level-(d-1) node at (" +
+                    std::to_string(p[0] & ~1u) + "," + std::to_string(p[1] & ~1u) + "," +
+                    std::to_string(p[2] & ~1u) + ") decodes no point, but the node's bit is 1 (§6.4.4)",
+                off);
+  }
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_points() const {
+    throw Error(ErrorCode::OctreeCount,
+                name + ": codec-2 streams yield more than point_count = " + std::to_string(plimit_) +
+                    " points (§6.4, §10.1)",
+                dec[1]->offset());
+  }
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_edges() const {
+    throw Error(ErrorCode::SurfaceCounts,
+                name + ": symbols name more than edge_count = " + std::to_string(elimit_) +
+                    " crossed edges (§6.4, §10.2)",
+                dec[1]->offset());
+  }
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_residual(uint32_t u) const {
+    throw Error(ErrorCode::TValueRange,
+                name + ": t-value stream (byte " + std::to_string(dec[2]->offset()) + "): vertex " +
+                    std::to_string(out.tcodes.size()) + " decodes residual index " + std::to_string(u) +
+                    ", not below 2^m = " + std::to_string(M_) + " (§6.4.5, §10.3)",
+                dec[2]->offset());
+  }
+
+  // A point: record it, then its q-values (§6.4.5).
+  void add_point(const Pt& p, int sym, const int32_t low[3]) {
     if constexpr (!kEncode) {
-      if (out.points.size() >= plimit_)
-        throw Error(ErrorCode::OctreeCount,
-                    name + ": codec-2 streams yield more than point_count = " + std::to_string(plimit_) +
-                        " points (§6.4, §10.1)",
-                    dec[1]->offset());
-      if (out.tcodes.size() + popcount3(unsigned(sym)) > elimit_)
-        throw Error(
-            ErrorCode::SurfaceCounts,
-            name + ": symbols name more than edge_count = " + std::to_string(elimit_) + " crossed edges (§6.4, §10.2)",
-            dec[1]->offset());
+      if (out.points.size() >= plimit_) fail_points();
+      if (out.tcodes.size() + popcount3(unsigned(sym)) > elimit_) fail_edges();
     }
     const int32_t idx = int32_t(out.points.size());
     out.points.push_back(p);
     out.symbols.push_back(uint8_t(sym));
-    rec.push_back(Rec{{low[0], low[1], low[2]}, uint32_t(out.tcodes.size()) << 3 | uint32_t(sym)});
+    rec.push_back(Rec{{low[0], low[1], low[2]}, {0, 0, 0}, uint8_t(sym), 0});
     for (int a = 0; a < 3; ++a)
       lines_[a].set(line_of(p, a), LineEntry{uint32_t(idx + 1), uint16_t(p[a]), uint8_t(sym), 0});
     for (int a = 0; a < 3; ++a)
       if (sym & (1 << a)) tvalue(idx, a);
     if constexpr (kEncode) ++cursor_;
-    return true;
   }
 
   // §6.4.5 prediction of the q-value of crossed edge (p, a) of point idx.
@@ -381,6 +517,7 @@ class Walker {
       const uint32_t qt = kEncode ? in->tcodes[out.tcodes.size()] : 0;
       for (int i = m_ - 1; i >= 0; --i) node = 2 * node + uint32_t(code(2, tree_[node], int(qt >> i) & 1));
       out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
+      rec[size_t(idx)].q[a] = out.tcodes.back();
       return;
     }
     const int32_t qh = std::clamp(pred, int32_t(0), M_ - 1);
@@ -404,12 +541,7 @@ class Walker {
     }
     if constexpr (!kEncode) {
       u = v - 1;
-      if (u >= uint32_t(M_))
-        throw Error(ErrorCode::TValueRange,
-                    name + ": t-value stream (byte " + std::to_string(dec[2]->offset()) + "): vertex " +
-                        std::to_string(out.tcodes.size()) + " decodes residual index " + std::to_string(u) +
-                        ", not below 2^m = " + std::to_string(M_) + " (§6.4.5, §10.3)",
-                    dec[2]->offset());
+      if (u >= uint32_t(M_)) fail_residual(u);
       int32_t r;
       if (int32_t(u) <= 2 * sm)
         r = (u & 1) ? int32_t((u + 1) >> 1) : -int32_t(u >> 1);
@@ -418,6 +550,7 @@ class Walker {
       q = qh + r;
     }
     out.tcodes.push_back(uint16_t(q));
+    rec[size_t(idx)].q[a] = uint16_t(q);
   }
 
   std::array<uint32_t, 3> dims_;
@@ -479,8 +612,18 @@ CodeList context_decode(const Grid& grid, const Surface& s, const std::string& n
   w->dec[1] = &d1;
   w->dec[2] = &d2;
   w->name = name;
-  // Grown while decoding, not reserved from the counts: a short stream can name
-  // many points, so memory follows what is actually decoded (§6.4.6).
+  // Not reserved from the counts alone: a short stream can name many points,
+  // so memory follows the input (§6.4.6). Real surfaces take over 4 bits per
+  // point, so 8 points per stream byte covers them without regrowing.
+  {
+    const uint64_t bytes = uint64_t(s.stream[0].size()) + s.stream[1].size() + s.stream[2].size();
+    const size_t np = size_t(std::min<uint64_t>(s.point_count, 8 * bytes + 64));
+    const size_t ne = size_t(std::min<uint64_t>(s.edge_count, 3 * uint64_t(np)));
+    w->out.points.reserve(np);
+    w->out.symbols.reserve(np);
+    w->rec.reserve(np);
+    w->out.tcodes.reserve(ne);
+  }
   w->run();
   if (w->out.points.size() != s.point_count)
     throw Error(ErrorCode::OctreeCount,
