@@ -157,7 +157,7 @@ TEST(Context, GoldenBytesOfTheWorkedExample) {
   EXPECT_EQ(s.raw_size, (std::array<uint32_t, 3>{2, 4, 6}));
   EXPECT_EQ(s.stream[0], (std::vector<uint8_t>{0x7F, 0xFF, 0x80, 0x00}));
   EXPECT_EQ(s.stream[1], (std::vector<uint8_t>{0x06, 0x10, 0x53, 0xAB, 0x00}));
-  EXPECT_EQ(s.stream[2], (std::vector<uint8_t>{0x00, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(s.stream[2], (std::vector<uint8_t>{0x13, 0xFF, 0x80, 0x00}));
   Mesh m = decode(f, 0);
   Mesh ref = decode(encode(v, opts(100.0, 4, Codec::Deflate)), 0);
   EXPECT_EQ(m.positions, ref.positions);
@@ -189,17 +189,26 @@ TEST(Context, RangeCoderRoundTripAndExactLength) {
 
 // §6.4.1: the probability stays in 1..65535 whatever the input.
 TEST(Context, ModelStaysInRange) {
+  // §6.4.1: both estimates and their mean stay in 1..65535 however long a run
+  // of one bit lasts; the fast estimate follows a change within a few bits.
   detail::BitModel a, b;
   for (int i = 0; i < 100000; ++i) {
     detail::update_model(a, 0);
     detail::update_model(b, 1);
-    ASSERT_GE(a.p, 1);
     ASSERT_GE(b.p, 1);
+    ASSERT_GE(b.f, 1);
+    ASSERT_GE(b.s, 1);
+    ASSERT_EQ(a.p, (uint32_t(a.f) + a.s) >> 1);
   }
-  EXPECT_EQ(a.n, detail::kContextRateLimit);
-  EXPECT_LT(a.p, 65535 + 1);
+  EXPECT_EQ(a.n, detail::kSlowLimit);
   EXPECT_GT(a.p, 65000);
   EXPECT_LT(b.p, 600);
+  // After a long run of 0s, four 1s bring the fast estimate below one half:
+  // weight 1/6 per bit from the fifth update on.
+  for (int i = 0; i < 4; ++i) detail::update_model(a, 1);
+  EXPECT_LT(a.f, 32768);
+  EXPECT_GT(a.s, 32768);
+  EXPECT_EQ(a.p, (uint32_t(a.f) + a.s) >> 1);
 }
 
 class ContextErrors : public ::testing::Test {

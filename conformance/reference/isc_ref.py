@@ -421,24 +421,29 @@ def decode_symbols_and_t(points, sym, tv, g, E, m):
 
 # ---- §6.4 codec 2, "context" --------------------------------------------------
 
-CTX_RATE_LIMIT = 30     # §6.4.1
+CTX_FAST_LIMIT = 4      # §6.4.1
+CTX_SLOW_LIMIT = 128    # §6.4.1
 
 
 def _ctx_update(model, bit):
-    """§6.4.1: model = [p, n]; p = probability of a 0 in units of 2^-16."""
-    p, n = model
-    w = 65536 // (n + 2)
+    """§6.4.1: model = [p, f, s, n]; f and s estimate the probability of a 0 in
+    units of 2^-16, fast and slowly; the coder uses p = (f + s) >> 1."""
+    _, f, s, n = model
+    wf = 65536 // (min(n, CTX_FAST_LIMIT) + 2)
+    ws = 65536 // (min(n, CTX_SLOW_LIMIT) + 2)
     if bit:
-        p -= (p * w) >> 16
+        f -= (f * wf) >> 16
+        s -= (s * ws) >> 16
     else:
-        p += ((65536 - p) * w) >> 16
-    model[0] = p
-    if n < CTX_RATE_LIMIT:
-        model[1] = n + 1
+        f += ((65536 - f) * wf) >> 16
+        s += ((65536 - s) * ws) >> 16
+    model[0], model[1], model[2] = (f + s) >> 1, f, s
+    if n < CTX_SLOW_LIMIT:
+        model[3] = n + 1
 
 
 def _ctx_models(count):
-    return [[32768, 0] for _ in range(count)]
+    return [[32768, 32768, 32768, 0] for _ in range(count)]
 
 
 class _RangeDecoder:
@@ -502,13 +507,13 @@ def decode_context(s, g):
     rd = [_RangeDecoder(s.streams[k], k, s.stream_offsets[k]) for k in range(3)]
     om = _ctx_models(144)                 # §6.4.3
     sm = _ctx_models(192)                 # §6.4.4
-    tk = _ctx_models(13 * 17)             # §6.4.5 k, per class
-    tm = _ctx_models(13 * 17 * 16)        # §6.4.5 mantissa bits, per class and k
+    tk = _ctx_models(27 * 17)             # §6.4.5 k, per class
+    tm = _ctx_models(27 * 17 * 16)        # §6.4.5 mantissa bits, per class and k
     index = {}                            # grid point -> index in the code list
     points, sym, first, q, edges = [], [], [], [], []
     st = {"bits": 0}                      # node bits of the §10.1 stream of this list
 
-    mode = rd[2].bit([32768, 0])          # §6.4.5 t-value mode
+    mode = rd[2].bit(_ctx_models(1)[0])   # §6.4.5 t-value mode
     tree = _ctx_models(2 << m) if mode else None
 
     def add(p, a, delta):
@@ -665,8 +670,23 @@ def decode_context(s, g):
             pb, pbb = add(p, b, -1), add(p, b, -2)
             if X(pb, a) and X(pbb, a):
                 pred, ctx = 2 * h[i] - Q(pbb, a), 2
+            elif b < a and X(p, b):
+                # the line through the column crossing and p's own crossing on (p, b)
+                qb = Q(p, b)
+                pred = ((2 * h[i] + 1) * (2 * qb + 1)) // (4 * qb + 2 + 4 * M)
+                ctx = 13 + min(abs(h[i] - pred).bit_length(), 4)
         else:
-            pred, ctx = M >> 1, 0
+            own = [b for b in range(a) if X(p, b)]
+            if own:
+                pred = Q(p, own[0])
+                ctx = 18 + min(abs(pred - (M >> 1)).bit_length(), 4)
+            else:
+                mirrored = [M - 1 - Q(add(p, b, -1), b) for b in (b1, b2) if X(add(p, b, -1), b)]
+                if mirrored:
+                    pred = sum(mirrored) >> 1 if len(mirrored) == 2 else mirrored[0]
+                    ctx = 23 + 2 * (len(mirrored) == 2) + (pred >= (M >> 1))
+                else:
+                    pred, ctx = M >> 1, 0
         qh = min(max(pred, 0), M - 1)
         lo, hi = qh, M - 1 - qh
         sm_ = min(lo, hi)

@@ -70,6 +70,12 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(conformance.run.isc_obj conformance.run.isc_ply conformance.run.reference PROPERTIES
                        LABELS "cli;conformance" TIMEOUT 600 PROCESSORS 2
                        PASS_REGULAR_EXPRESSION "[0-9]+ of [0-9]+ vectors passed \\([0-9]+ valid, [0-9]+ invalid\\), 0 failed")
+  # The normative pseudocode of spec §6.4 itself, run over the codec-2 vectors
+  # and compared with the reference decoder.
+  add_test(NAME spec.pseudocode.codec2
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/conformance/reference/spec_pseudocode.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(spec.pseudocode.codec2 PROPERTIES LABELS "conformance" TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* codec-2 surfaces and vectors checked against the spec's pseudocode, 0 failed")
   # Self-tests: each broken decoder must make the runner report the failure
   # (PASS_REGULAR_EXPRESSION: the runner's FAIL line and its summary).
   add_test(NAME conformance.run.selftest_accepts_invalid

@@ -17,7 +17,7 @@ namespace {
 
 constexpr int kOctreeContexts = 2 * 8 * 3 + 8 * 3 * 4;  // §6.4.3
 constexpr int kSymbolContexts = 3 * 2 * 4 * 2 * 4;      // §6.4.4
-constexpr int kTContexts = 24;                          // §6.4.5 prediction classes
+constexpr int kTContexts = 27;                          // §6.4.5 prediction classes
 constexpr int kMaxK = 17;                               // k = 0..m, m <= 16
 
 // Last point of each grid line along one axis, among the points decoded so
@@ -463,6 +463,15 @@ class Walker {
     if constexpr (kEncode) ++cursor_;
   }
 
+  // §6.4.5: the surface meets the plane of e_a and e_b along the line through
+  // the column crossing (-1, H) and p's own crossing (T, 0), with
+  // H = (h + 1/2) / 2^m and T = (qb + 1/2) / 2^m; it crosses (p, a) at
+  // H * T / (T + 1). Returned as floor(2^m * H * T / (T + 1)), exactly.
+  int32_t line_to_own_crossing(int32_t h, int32_t qb) const {
+    const int64_t num = (2 * int64_t(h) + 1) * (2 * int64_t(qb) + 1), den = 4 * int64_t(qb) + 2 + 4 * int64_t(M_);
+    return int32_t(num >= 0 ? num / den : -((-num + den - 1) / den));
+  }
+
   // §6.4.5 prediction of the q-value of crossed edge (p, a) of point idx.
   void tvalue(int32_t idx, int a) {
     const int b1 = a == 0 ? 1 : 0, b2 = a == 2 ? 1 : 2;
@@ -508,9 +517,34 @@ class Walker {
         pred = 2 * h[s] - q_of(nb_of(n1, bs[s]), a);
         ctx = 2;
       }
+      // The crossing of p's own edge (p, b), decoded before (b < a), and that
+      // of the column p - e_b span a line in the plane of e_a and e_b.
+      const int b = bs[s];
+      if (ctx == 1 && b < a && ((r0.sym >> b) & 1)) {
+        pred = line_to_own_crossing(h[s], rec[size_t(idx)].q[b]);
+        ctx = 13 + std::min(bit_length(uint32_t(std::abs(h[s] - pred))), 4);
+      }
     } else {
       pred = M_ >> 1;
       ctx = 0;
+      const unsigned own = r0.sym & ((1u << a) - 1);
+      if (own) {
+        // p's own crossing on the first earlier axis: as far from p along
+        // (p, a) as along it, for a normal at 45 degrees to both.
+        pred = rec[size_t(idx)].q[__builtin_ctz(own)];
+        ctx = 18 + std::min(bit_length(uint32_t(std::abs(pred - (M_ >> 1)))), 4);
+      } else {
+        // The crossings of the edges (p - e_b, b) that end at p, mirrored.
+        int32_t sum = 0, cnt = 0;
+        for (int t = 0; t < 2; ++t) {
+          const int32_t n1 = nbi[bs[t]];
+          if (crossed(n1, bs[t])) sum += M_ - 1 - q_of(n1, bs[t]), ++cnt;
+        }
+        if (cnt) {
+          pred = cnt == 2 ? sum >> 1 : sum;
+          ctx = 23 + (cnt == 2) * 2 + (pred >= (M_ >> 1));
+        }
+      }
     }
     if (tmode_) {  // §6.4.5 mode 1: q itself, most significant bit first, in a bit tree
       uint32_t node = 1;

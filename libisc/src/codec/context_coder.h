@@ -12,32 +12,47 @@
 
 namespace isc::detail {
 
-// §6.4.1 adaptive bit model: p = probability of a 0 in units of 2^-16, kept in
-// 1..65535; n counts the updates up to kContextRateLimit. The update weight is
-// floor(65536 / (n + 2)): a counting estimator for the first updates, then
-// exponential forgetting with weight 1/(kContextRateLimit + 2).
-inline constexpr int kContextRateLimit = 30;
+// §6.4.1 adaptive bit model: two estimates of the probability of a 0, in
+// units of 2^-16 and kept in 1..65535, one that adapts fast (f) and one that
+// adapts slowly (s); the coder uses their mean p. n counts the updates up to
+// kSlowLimit. Each estimate moves by weight floor(65536 / (min(n, L) + 2)):
+// a counting estimator for the first updates, then exponential forgetting
+// with weight 1/(L + 2), L = kFastLimit or kSlowLimit.
+inline constexpr int kFastLimit = 4;
+inline constexpr int kSlowLimit = 128;
 
 struct BitModel {
-  uint16_t p = 32768;
+  uint16_t p = 32768;  // (f + s) >> 1, the probability the coder uses
+  uint16_t f = 32768;
+  uint16_t s = 32768;
   uint8_t n = 0;
 };
 
 struct RateTable {
-  uint32_t w[kContextRateLimit + 1];
-  constexpr RateTable() : w() {
-    for (int n = 0; n <= kContextRateLimit; ++n) w[n] = uint32_t(65536 / (n + 2));
+  uint32_t fast[kSlowLimit + 1], slow[kSlowLimit + 1];
+  constexpr RateTable() : fast(), slow() {
+    for (int n = 0; n <= kSlowLimit; ++n) {
+      fast[n] = uint32_t(65536 / ((n < kFastLimit ? n : kFastLimit) + 2));
+      slow[n] = uint32_t(65536 / (n + 2));
+    }
   }
 };
 inline constexpr RateTable kRates{};
 
 inline void update_model(BitModel& m, int bit) {
-  const uint32_t w = kRates.w[m.n];
-  if (bit)
-    m.p = uint16_t(m.p - ((uint32_t(m.p) * w) >> 16));
-  else
-    m.p = uint16_t(m.p + (((65536u - m.p) * w) >> 16));
-  if (m.n < kContextRateLimit) ++m.n;
+  const uint32_t wf = kRates.fast[m.n], ws = kRates.slow[m.n];
+  uint32_t f = m.f, s = m.s;
+  if (bit) {
+    f -= (f * wf) >> 16;
+    s -= (s * ws) >> 16;
+  } else {
+    f += ((65536u - f) * wf) >> 16;
+    s += ((65536u - s) * ws) >> 16;
+  }
+  m.f = uint16_t(f);
+  m.s = uint16_t(s);
+  m.p = uint16_t((f + s) >> 1);
+  if (m.n < kSlowLimit) ++m.n;
 }
 
 // §6.4.2 encoder: low is 33 bits (carry in bit 32), range 32 bits.
