@@ -591,19 +591,22 @@ class Bench {
     xo.overwrite = true;
     const std::vector<isc::NamedMesh> named = {{"surface", &exact_mesh}};
     const std::string wrl = base + ".wrl", glb = base + ".glb";
-    {
+    // A format of the project's exporters and readers: export the mesh to
+    // `path`, read it back (both timed, with peak memory).
+    auto export_and_import = [&](const std::string& method, const std::string& path, const std::string& note) {
       Result r;
-      r.method = "vrml";
+      r.method = method;
+      r.note = note;
       PeakMem pm;
       pm.start();
-      r.enc_s = best_time(opt.repeats, [&] { isc::convert::export_meshes(named, wrl, xo); });
+      r.enc_s = best_time(opt.repeats, [&] { isc::convert::export_meshes(named, path, xo); });
       r.enc_wall = g_last_wall;
       r.enc_mb = pm.stop_mb();
-      r.bytes = file_size(wrl);
+      r.bytes = file_size(path);
       Decoded d;
       pm.start();
       r.dec_s = best_time(opt.repeats, [&] {
-        isc::convert::ImportedMesh im = isc::convert::import_mesh(wrl);
+        isc::convert::ImportedMesh im = isc::convert::import_mesh(path);
         d.positions = std::move(im.mesh.positions);
         d.triangles = im.mesh.triangle_count();
       });
@@ -612,7 +615,8 @@ class Bench {
       r.ran = true;
       finish(r, d);
       results.push_back(std::move(r));
-    }
+    };
+    export_and_import("vrml", wrl, "");
     if (have_gzip) {
       Result r;
       r.method = "vrml.gz";
@@ -660,29 +664,7 @@ class Bench {
       finish(r, d);
       results.push_back(std::move(r));
     }
-    {
-      Result r;
-      r.method = "glb";
-      if (nv <= 65535) r.note = "uint16 indices (the exporter's choice for <= 65535 vertices)";
-      PeakMem pm;
-      pm.start();
-      r.enc_s = best_time(opt.repeats, [&] { isc::convert::export_meshes(named, glb, xo); });
-      r.enc_wall = g_last_wall;
-      r.enc_mb = pm.stop_mb();
-      r.bytes = file_size(glb);
-      Decoded d;
-      pm.start();
-      r.dec_s = best_time(opt.repeats, [&] {
-        isc::convert::ImportedMesh im = isc::convert::import_mesh(glb);
-        d.positions = std::move(im.mesh.positions);
-        d.triangles = im.mesh.triangle_count();
-      });
-      r.dec_wall = g_last_wall;
-      r.dec_mb = pm.stop_mb();
-      r.ran = true;
-      finish(r, d);
-      results.push_back(std::move(r));
-    }
+    export_and_import("glb", glb, nv <= 65535 ? "uint16 indices (the exporter's choice for <= 65535 vertices)" : "");
 
     // --- Draco ---
     const std::string ply = base + ".ply";
