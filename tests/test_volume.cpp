@@ -1548,3 +1548,22 @@ TEST_F(VolumeReaders, FuzzMutatedFilesNeverCrash) {
 }
 
 }  // namespace
+
+// A header may name any path as its data file. A FIFO, a folder or a device is
+// refused as "not a regular file" before it is opened: opening a FIFO for
+// reading would block until a writer appears (found by fuzz_detached; the
+// regression inputs are in tests/fuzz/corpus/detached and nifti_pair).
+TEST_F(VolumeReaders, DataFileThatIsNotARegularFileIsRefusedWithoutBlocking) {
+  const std::string fifo = dir_ + "/pipe.raw";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::filesystem::create_directory(dir_ + "/folder.raw");
+  const std::string base = "type: uint8\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n";
+  EXPECT_VOLUME_ERROR(write("fifo.nhdr", "NRRD0004\n" + base + "data file: pipe.raw\n"), ErrorCode::Io, "pipe.raw",
+                      "not a regular file");
+  EXPECT_VOLUME_ERROR(write("folder.nhdr", "NRRD0004\n" + base + "data file: folder.raw\n"), ErrorCode::Io,
+                      "folder.raw", "not a regular file");
+  EXPECT_VOLUME_ERROR(write("fifo.mhd", "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\n"
+                                        "ElementDataFile = pipe.raw\n"),
+                      ErrorCode::Io, "pipe.raw", "not a regular file");
+  EXPECT_VOLUME_ERROR(fifo, ErrorCode::Io, "pipe.raw", "not a regular file");
+}

@@ -6,7 +6,10 @@
 # runs it over tests/fuzz/corpus/<name>/ (test fuzz.replay.<name>). With
 # -DISC_FUZZ=ON (Clang) each is also linked with -fsanitize=fuzzer into
 # bin/fuzz_<name>, a libFuzzer binary.
-set(ISC_FUZZ_TARGETS isc nifti nrrd metaimage vti raw roundtrip)
+# codec2 builds its .isc input from grid dims, counts and three raw streams
+# (§6.4); nifti_pair and detached write a header and its data file (.hdr/.img,
+# NRRD "data file:", MetaImage ElementDataFile).
+set(ISC_FUZZ_TARGETS isc nifti nrrd metaimage vti raw roundtrip codec2 nifti_pair detached)
 if(TARGET isc_convert)
   list(APPEND ISC_FUZZ_TARGETS gltf obj vrml)
 endif()

@@ -1,5 +1,6 @@
 #include "fuzz_util.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,11 +42,79 @@ const std::string& scratch_dir() {
   return g_dir;
 }
 
+// A bare name inside the scratch folder (the harness chooses it, never the input).
+std::string scratch_path(const std::string& name) {
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+    std::fprintf(stderr, "isc-fuzz: scratch name '%s' is not a bare file name\n", name.c_str());
+    std::abort();
+  }
+  return scratch_dir() + "/" + name;
+}
+
 }  // namespace
 
+void clear_scratch() {
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(scratch_dir(), ec)) {
+    std::error_code rm;
+    std::filesystem::remove_all(e.path(), rm);  // a symlink is removed, not followed
+    if (rm) {
+      std::fprintf(stderr, "isc-fuzz: cannot remove %s: %s\n", e.path().c_str(), rm.message().c_str());
+      std::abort();
+    }
+  }
+  if (ec) {
+    std::fprintf(stderr, "isc-fuzz: cannot list %s: %s\n", scratch_dir().c_str(), ec.message().c_str());
+    std::abort();
+  }
+}
+
+std::string make_scratch_fifo(const std::string& name) {
+  const std::string path = scratch_path(name);
+  if (mkfifo(path.c_str(), 0600) != 0) {
+    std::fprintf(stderr, "isc-fuzz: cannot make FIFO %s: %s\n", path.c_str(), std::strerror(errno));
+    std::abort();
+  }
+  return path;
+}
+
+std::string make_scratch_dir(const std::string& name) {
+  const std::string path = scratch_path(name);
+  if (mkdir(path.c_str(), 0700) != 0) {
+    std::fprintf(stderr, "isc-fuzz: cannot make folder %s: %s\n", path.c_str(), std::strerror(errno));
+    std::abort();
+  }
+  return path;
+}
+
+Companion companion_kind(unsigned kind_bits) {
+  switch (kind_bits % 8) {
+    case 1: return Companion::Missing;
+    case 2: return Companion::Fifo;
+    case 3: return Companion::Folder;
+    default: return Companion::Regular;
+  }
+}
+
+void write_companion(Companion kind, const std::string& name, const uint8_t* data, size_t size) {
+  switch (kind) {
+    case Companion::Regular: write_scratch(name, data, size); break;
+    case Companion::Missing: break;
+    case Companion::Fifo: make_scratch_fifo(name); break;
+    case Companion::Folder: make_scratch_dir(name); break;
+  }
+}
+
 std::string write_scratch(const std::string& name, const uint8_t* data, size_t size) {
-  const std::string path = scratch_dir() + "/" + name;
-  FILE* f = std::fopen(path.c_str(), "wb");
+  const std::string path = scratch_path(name);
+  // A fresh file: never written through a symlink, nor into a FIFO, that an
+  // earlier input left under this name.
+  if (unlink(path.c_str()) != 0 && errno != ENOENT) {
+    std::fprintf(stderr, "isc-fuzz: cannot replace %s: %s\n", path.c_str(), std::strerror(errno));
+    std::abort();
+  }
+  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  FILE* f = fd < 0 ? nullptr : fdopen(fd, "wb");
   if (!f) {
     std::fprintf(stderr, "isc-fuzz: cannot write %s: %s\n", path.c_str(), std::strerror(errno));
     std::abort();

@@ -22,6 +22,28 @@ namespace isc_fuzz {
 // (a broken harness must not look like a clean run).
 std::string write_scratch(const std::string& name, const uint8_t* data, size_t size);
 
+// Removes every entry of the scratch folder, so that an input that writes
+// several files (a header and its data file) sees only the files it wrote,
+// whatever earlier inputs left there (runs stay reproducible).
+void clear_scratch();
+
+// Companion files that are not regular files, made only inside the scratch
+// folder (a bare `name`), for readers that open a second file a header
+// names: a FIFO without a writer, an empty folder. Return the path; abort on
+// errors like write_scratch.
+std::string make_scratch_fifo(const std::string& name);
+std::string make_scratch_dir(const std::string& name);
+
+// The second file of a two-file input (a .hdr's .img, a detached header's
+// data file), by kind: a regular file holding data[0..size), no file at all,
+// a FIFO or a folder (the last two: the reader must reject them without
+// blocking). Selected by bits of the input: kind_bits % 8, where 1 = missing,
+// 2 = FIFO, 3 = folder and every other value a regular file (so that most
+// mutations keep the data).
+enum class Companion { Regular, Missing, Fifo, Folder };
+Companion companion_kind(unsigned kind_bits);
+void write_companion(Companion kind, const std::string& name, const uint8_t* data, size_t size);
+
 // Aborts with a message: a property of the code under test is violated.
 [[noreturn]] void fail(const char* target, const std::string& what);
 

@@ -3,7 +3,11 @@
 
 Small, valid (or nearly valid) files of every format feature the readers
 support, so that fuzzing starts from deep inside each parser. Run from the
-repository root: /usr/bin/python3 tests/fuzz/make_seeds.py. The committed
+repository root: /usr/bin/python3 tests/fuzz/make_seeds.py [--isc PATH]. The
+codec2 seeds of encoded volumes (synthetic fields, crops of ../shared/data)
+need the isc CLI (--isc, else build/bin/isc; skipped without one); the other
+codec2 seeds are the codec-2 conformance vectors in that target's input
+format. The committed
 corpora hold these seeds, conformance vectors, small real files and the
 inputs libFuzzer found (minimized with -merge=1); see the README.
 """
@@ -197,3 +201,311 @@ put("roundtrip", "i16_m16_raw_iso", bytes([2, 3, 3, 3, 15, 0, 0, 0, 0x80]) + str
     + struct.pack("<48h", *[(-1) ** i * (i * 311 % 1000) for i in range(48)]))
 put("roundtrip", "f64_nan_inf", bytes([1, 1, 2, 7, 4, 1, 0, 0, 0])
     + struct.pack("<12d", float("nan"), 1, float("inf"), -2, float("-inf"), 3, 0.5, float("nan"), 2, 1e300, -1e300, 0))
+
+
+# ------------------------------------------------------------------ codec2
+# Input of fuzz_codec2 (see fuzz_codec2.cpp): dims - 2 x3, flags (m - 1,
+# origin_inside, raw_size[0] given, T given, negative determinant), u16 P,
+# E - P, raw_size[0], T, len(stream 0), len(stream 1), then the streams.
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SHARED = os.path.join(os.path.dirname(REPO), "shared", "data")
+
+
+def codec2_input(dims, m, origin_inside, P, E, raw0, T, streams, give_raw0=False, give_T=False, negdet=False,
+                 auto_counts=False):
+    flags = (m - 1) | (origin_inside << 4) | (give_raw0 << 5) | (give_T << 6) | (negdet << 7)
+    hdr = bytes([dims[0] - 2 + (auto_counts << 7), dims[1] - 2, dims[2] - 2, flags])
+    hdr += struct.pack("<6H", P, E - P, raw0 if give_raw0 else 0, T if give_T else 0, len(streams[0]), len(streams[1]))
+    return hdr + streams[0] + streams[1] + streams[2]
+
+
+def isc_surfaces(data):
+    """(dims, [(m, codec, origin_inside, P, E, T, raw_size[0], streams)]) of an .isc file."""
+    off, dims, out = 16, None, []
+    while off + 12 <= len(data):
+        L, = struct.unpack_from("<I", data, off)
+        t = data[off + 4:off + 8]
+        p = off + 8
+        if t == b"GRID":
+            dims = struct.unpack_from("<3I", data, p)
+        elif t == b"SURF":
+            _, m, codec, fl, _, P, E, T = struct.unpack_from("<dBBBBIII", data, p)
+            sizes = struct.unpack_from("<6I", data, p + 24)
+            q, streams = p + 48, []
+            for k in range(3):
+                streams.append(data[q:q + sizes[2 * k + 1]])
+                q += sizes[2 * k + 1]
+            out.append((m, codec, fl & 1, P, E, T, sizes[0], streams))
+        off += 12 + L
+    return dims, out
+
+
+def fits_codec2(dims, P, E, raw0, T):
+    N = dims[0] * dims[1] * dims[2]
+    return (all(2 <= d <= 40 for d in dims) and P <= min(N - 1, 4096) and P <= E <= 3 * P
+            and raw0 < 65536 and T < 65536)
+
+
+def put_codec2_from_isc(name, data, exact=False, auto_counts=False):
+    """One fuzz_codec2 seed per codec-2 surface of `data` that fits the input format: with raw_size[0]
+    and T found by the harness ("auto"), or as stored (`exact`, e.g. for invalid vectors); with
+    `auto_counts`, P and E found by the harness too."""
+    dims, surfaces = isc_surfaces(data)
+    n = 0
+    for i, (m, codec, oi, P, E, T, raw0, streams) in enumerate(surfaces):
+        if codec != 2 or not fits_codec2(dims, P, E, raw0, T):
+            continue
+        put("codec2", "%s%s_%d" % (name, "_auto" if auto_counts else "", i),
+            codec2_input(dims, m, oi, P, E, raw0, T, streams, exact, exact, auto_counts=auto_counts))
+        n += 1
+    return n
+
+
+for f in sorted(os.listdir(os.path.join(REPO, "conformance", "valid"))):
+    if f.startswith("codec2_"):
+        with open(os.path.join(REPO, "conformance", "valid", f), "rb") as fh:
+            put_codec2_from_isc("valid_" + f[:-4], fh.read())
+for f in sorted(os.listdir(os.path.join(REPO, "conformance", "invalid"))):
+    if f.startswith("codec2_"):
+        with open(os.path.join(REPO, "conformance", "invalid", f), "rb") as fh:
+            put_codec2_from_isc("invalid_" + f[:-4], fh.read(), exact=True)
+with open(os.path.join(REPO, "conformance", "valid", "codec2_example.isc"), "rb") as fh:
+    _dims, _s = isc_surfaces(fh.read())
+    m, _c, oi, P, E, T, raw0, st = _s[0]
+    put("codec2", "example_exact", codec2_input(_dims, m, oi, P, E, raw0, T, st, True, True))
+    put("codec2", "example_negdet", codec2_input(_dims, m, oi, P, E, raw0, T, st, negdet=True))
+    put("codec2", "example_wrong_T", codec2_input(_dims, m, oi, P, E, raw0, T + 1, st, give_T=True))
+    put("codec2", "example_wrong_raw0", codec2_input(_dims, m, oi, P, E, raw0 + 1, T, st, give_raw0=True))
+    put("codec2", "empty", codec2_input(_dims, m, oi, 0, 0, 0, 0, [b"", b"", b""]))
+    put("codec2", "example_auto_counts", codec2_input(_dims, m, oi, P, E, raw0, T, st, auto_counts=True))
+with open(os.path.join(REPO, "conformance", "valid", "codec2_blob_m4.isc"), "rb") as fh:
+    put_codec2_from_isc("valid_codec2_blob_m4", fh.read(), auto_counts=True)
+
+
+def encode_with_cli(isc, volume, dims, vtype, isos, tbits, close=False):
+    """Codec-2 .isc bytes of a raw volume (numpy array, x fastest), by the isc CLI."""
+    import subprocess
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        raw = os.path.join(tmp, "v.raw")
+        volume.tofile(raw)
+        out = os.path.join(tmp, "v.isc")
+        cmd = [isc, "encode", raw, "-o", out, "-q", "--codec", "context", "--tbits", str(tbits),
+               "--iso", ",".join(repr(float(v)) for v in isos),
+               "--raw-dims", ",".join(str(d) for d in dims), "--raw-type", vtype]
+        if close:
+            cmd.append("--close")
+        subprocess.run(cmd, check=True)
+        with open(out, "rb") as fh:
+            return fh.read()
+
+
+def codec2_cli_seeds(isc):
+    import numpy as np
+
+    def field(nx, ny, nz, f):
+        z, y, x = np.mgrid[0:nz, 0:ny, 0:nx].astype(np.float32)
+        return f(x, y, z).astype(np.float32)
+
+    vols = {
+        "sphere": (field(14, 13, 12, lambda x, y, z: np.sqrt((x - 6.3) ** 2 + (y - 6.1) ** 2 + (z - 5.7) ** 2)),
+                   [2.5, 5.2], False),
+        "torus": (field(20, 20, 10, lambda x, y, z: np.sqrt((np.sqrt((x - 9.5) ** 2 + (y - 9.5) ** 2) - 6) ** 2
+                                                            + (z - 4.5) ** 2)), [2.2], True),
+        "gyroid": (field(24, 22, 20, lambda x, y, z: np.sin(x / 2) * np.cos(y / 2) + np.sin(y / 2) * np.cos(z / 2)
+                         + np.sin(z / 2) * np.cos(x / 2)), [0.1], False),
+        "noise": (np.random.default_rng(7).random((9, 10, 11), dtype=np.float32), [0.5], False),
+        "plane_slab": (field(30, 6, 5, lambda x, y, z: 0.37 * x + 0.11 * y - 0.05 * z), [4.0], True),
+    }
+    for name, (v, isos, close) in vols.items():
+        nz, ny, nx = v.shape
+        for m in (1, 4, 8, 12, 16):
+            data = encode_with_cli(isc, v, (nx, ny, nz), "f32", isos, m, close)
+            put_codec2_from_isc("%s_m%d" % (name, m), data, auto_counts=m == 8)
+    # Crops of real volumes (../shared/data; skipped when absent).
+    fuel = os.path.join(SHARED, "fuel.nii.gz")
+    if os.path.exists(fuel):
+        b = gzip.open(fuel).read()
+        v = np.frombuffer(b[352:], dtype=np.uint8).reshape(32, 33, 64)[:, :, 12:52]  # 40 x 33 x 32
+        v = np.ascontiguousarray(v)
+        data = encode_with_cli(isc, v, (40, 33, 32), "u8", [50, 150], 8)
+        put_codec2_from_isc("real_fuel_crop", data)
+        data = encode_with_cli(isc, np.ascontiguousarray(v[8:24, 8:26, 8:30]), (22, 18, 16), "u8", [10, 150], 5, True)
+        put_codec2_from_isc("real_fuel_small_closed", data)
+    scct = os.path.join(SHARED, "scct.nii")
+    if os.path.exists(scct):
+        with open(scct, "rb") as fh:
+            b = fh.read()
+        v = np.frombuffer(b[352:352 + 91 * 109 * 91], dtype=np.uint8).reshape(91, 109, 91)[::3, ::3, ::3]
+        v = np.ascontiguousarray(v)  # 31 x 37 x 31
+        nz, ny, nx = v.shape
+        data = encode_with_cli(isc, v, (nx, ny, nz), "u8", [60, 200], 6)  # stored units (scl_slope 14.88)
+        put_codec2_from_isc("real_scct_sub3", data)
+
+
+def find_isc_cli():
+    import sys
+    if "--isc" in sys.argv:
+        return sys.argv[sys.argv.index("--isc") + 1]
+    for cand in ("build/bin/isc",):
+        p = os.path.join(REPO, cand)
+        if os.path.exists(p):
+            return p
+    return None
+
+
+_isc = find_isc_cli()
+if _isc:
+    codec2_cli_seeds(_isc)
+else:
+    print("make_seeds.py: no isc CLI (--isc PATH or build/bin/isc): codec-2 seeds of encoded volumes skipped")
+
+
+# ------------------------------------------------------------------ nifti_pair
+# Input of fuzz_nifti_pair: flags (bit 0 upper-case names, bit 1 also read the
+# .img path, bits 2-4 the kind of .img: 1 none, 2 FIFO, 3 folder, else a file),
+# u16 header length, the .hdr, then the .img.
+def pair_input(hdr, img, upper=False, via_img=False, kind=0):
+    return bytes([int(upper) | (int(via_img) << 1) | (kind << 2)]) + struct.pack("<H", len(hdr)) + hdr + img
+
+
+def ni1(single, vox_offset=0.0, big=False):
+    """The .hdr of a pair made of the 348-byte header of single-file NIfTI bytes."""
+    h = bytearray(single[:348])
+    struct.pack_into(">f" if big else "<f", h, 108, vox_offset)
+    h[344:348] = b"ni1\0"
+    return bytes(h)
+
+
+def pair_of(single, vox_offset=0, big=False, **kw):
+    e = ">" if big else "<"
+    data_at = int(struct.unpack_from(e + "f", single, 108)[0])
+    return pair_input(ni1(single, float(vox_offset), big), b"\xa5" * vox_offset + single[data_at:], **kw)
+
+
+n = 4 * 3 * 2
+u8 = nifti((4, 3, 2), 2, 8, ramp(n, 1))
+put("nifti_pair", "u8", pair_of(u8))
+put("nifti_pair", "u8_upper", pair_of(u8, upper=True))
+put("nifti_pair", "u8_offset16_via_img", pair_of(u8, 16, via_img=True))
+put("nifti_pair", "u8_hdr352", pair_input(ni1(u8) + b"\0\0\0\0", ramp(n, 1)))
+put("nifti_pair", "u8_img_missing", pair_of(u8, kind=1))
+put("nifti_pair", "u8_img_fifo", pair_of(u8, kind=2))
+put("nifti_pair", "u8_img_folder", pair_of(u8, kind=3))
+put("nifti_pair", "u8_img_short", pair_input(ni1(u8), ramp(n - 1, 1)))
+put("nifti_pair", "i16_big_qform", pair_of(nifti((4, 3, 2), 4, 16, ramp(n, 2), big=True, qform=True, sform=False),
+                                           big=True))
+put("nifti_pair", "f32_scaled", pair_of(nifti((4, 3, 2), 16, 32, struct.pack("<24f", *[i * 0.5 - 3 for i in range(n)]),
+                                              slope=2.0, inter=1.0), 4))
+put("nifti_pair", "f64_4d", pair_of(nifti((3, 2, 2, 1), 64, 64, struct.pack("<12d", *range(12)), ndim=4)))
+put("nifti_pair", "u16_u32_i8", pair_of(nifti((2, 2, 2), 512, 16, ramp(8, 2))) )
+put("nifti_pair", "single_in_hdr", pair_input(u8, b""))  # "n+1" in a .hdr: a single file
+put("nifti_pair", "gz_hdr", pair_input(gzip.compress(ni1(u8), mtime=0), ramp(n, 1)))
+put("nifti_pair", "img_is_nrrd_via_img", pair_input(ni1(u8), b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+                                                   b"encoding: raw\n\n" + ramp(8, 1), via_img=True))
+put("nifti_pair", "img_is_nii_via_img", pair_input(ni1(u8), u8, via_img=True))
+
+
+def nifti_crop(single, box):
+    """Single-file NIfTI bytes of a crop (x0, x1, y0, y1, z0, z1) of an uncompressed u8 3-D file."""
+    import numpy as np
+    nx, ny, nz = struct.unpack_from("<3h", single, 42)
+    off = int(struct.unpack_from("<f", single, 108)[0])
+    v = np.frombuffer(single[off:off + nx * ny * nz], dtype=np.uint8).reshape(nz, ny, nx)
+    x0, x1, y0, y1, z0, z1 = box
+    c = np.ascontiguousarray(v[z0:z1, y0:y1, x0:x1])
+    h = bytearray(single[:352])
+    struct.pack_into("<3h", h, 42, x1 - x0, y1 - y0, z1 - z0)
+    struct.pack_into("<f", h, 108, 352.0)
+    return bytes(h) + c.tobytes()
+
+
+if os.path.exists(os.path.join(SHARED, "fuel.nii.gz")):
+    fuel = gzip.open(os.path.join(SHARED, "fuel.nii.gz")).read()
+    put("nifti_pair", "real_fuel_crop", pair_of(nifti_crop(fuel, (20, 44, 6, 26, 8, 24))))
+if os.path.exists(os.path.join(SHARED, "scct.nii")):
+    with open(os.path.join(SHARED, "scct.nii"), "rb") as fh:
+        scct = fh.read()
+    put("nifti_pair", "real_scct_crop", pair_of(nifti_crop(scct, (30, 54, 40, 64, 30, 50)), 8, upper=True))
+
+
+# ------------------------------------------------------------------ detached
+# Input of fuzz_detached: flags (bit 0 MetaImage, else NRRD; bit 1 the other
+# header name: .nrrd / .mha; bits 2-4 the kind of input.raw as above), u16
+# header length, the header text, then input.raw.
+def detached_input(header, data, meta=False, alt=False, kind=0):
+    if isinstance(header, str):
+        header = header.encode()
+    return bytes([int(meta) | (int(alt) << 1) | (kind << 2)]) + struct.pack("<H", len(header)) + header + data
+
+
+nh = "NRRD0004\n# fuzz seed\ntype: %s\ndimension: 3\nsizes: 4 3 2\nencoding: %s\n%s"
+put("detached", "nrrd_raw", detached_input(nh % ("uint8", "raw", "space: lps\nspace directions: (1,0,0) (0,1.5,0) "
+                                                 "(0,0,2)\nspace origin: (1,2,3)\ndata file: input.raw\n"), ramp(n, 1)))
+put("detached", "nrrd_gzip", detached_input(nh % ("short", "gzip", "endian: big\ndata file: input.raw\n"),
+                                            gzip.compress(ramp(n, 2), mtime=0)))
+put("detached", "nrrd_gz_byteskip", detached_input(nh % ("float", "gz", "endian: little\nbyte skip: 8\n"
+                                                         "data file: ./input.raw\n"),
+                                                   gzip.compress(b"skipme!!" + ramp(n, 4), mtime=0)))
+put("detached", "nrrd_datafile_lineskip", detached_input(nh % ("double", "raw", "endian: little\nline skip: 2\n"
+                                                               "datafile: input.raw\n\n"),
+                                                         b"line one\nline two\n" + ramp(n, 8)))
+put("detached", "nrrd_byteskip_end", detached_input(nh % ("uint16", "raw", "endian: little\nbyte skip: -1\n"
+                                                          "data file: input.raw\n"), b"junk" + ramp(n, 2)))
+put("detached", "nrrd_attached_plus_datafile", detached_input(nh % ("uint8", "raw", "data file: input.raw\n\n")
+                                                              + "attached bytes are ignored", ramp(n, 1), alt=True))
+put("detached", "nrrd_missing", detached_input(nh % ("uint8", "raw", "data file: nonexistent.raw\n"), ramp(n, 1)))
+put("detached", "nrrd_companion_missing", detached_input(nh % ("uint8", "raw", "data file: input.raw\n"), b"", kind=1))
+put("detached", "nrrd_companion_fifo", detached_input(nh % ("uint8", "raw", "data file: input.raw\n"), b"", kind=2))
+put("detached", "nrrd_companion_folder", detached_input(nh % ("uint8", "raw", "data file: input.raw\n"), b"", kind=3))
+put("detached", "nrrd_abs_passwd", detached_input("NRRD0005\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                                                  "data file: /etc/passwd\n", b""))
+put("detached", "nrrd_dotdot_passwd", detached_input("NRRD0005\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+                                                     "encoding: raw\ndata file: ../../../../../../etc/passwd\n", b""))
+put("detached", "nrrd_dev_zero", detached_input(nh % ("uint8", "raw", "data file: /dev/zero\n"), b""))
+put("detached", "nrrd_abs_folder", detached_input(nh % ("uint8", "raw", "data file: /\n"), b""))
+put("detached", "nrrd_self", detached_input(nh % ("uint8", "raw", "byte skip: -1\ndata file: input.nhdr\n"), b""))
+put("detached", "nrrd_list", detached_input(nh % ("uint8", "raw", "data file: LIST\ninput.raw\ninput.raw\n"),
+                                            ramp(n, 1)))
+put("detached", "nrrd_list_subdim", detached_input(nh % ("uint8", "raw", "data file: LIST 2\ninput.raw\n"), ramp(n, 1)))
+put("detached", "nrrd_format_list", detached_input(nh % ("uint8", "raw", "data file: input%d.raw 0 1 1 2\n"),
+                                                   ramp(n, 1)))
+put("detached", "nrrd_space_in_name", detached_input(nh % ("uint8", "raw", "data file: input raw\n"), ramp(n, 1)))
+put("detached", "nrrd_4d", detached_input("NRRD0005\ntype: unsigned short\ndimension: 4\nsizes: 1 4 3 2\n"
+                                          "encoding: raw\nendian: little\ndata file: input.raw\n", ramp(n, 2)))
+
+
+def mhd(etype, datafile, extra=""):
+    return ("ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementType = %s\n%sElementDataFile = %s\n"
+            % (etype, extra, datafile))
+
+
+comp = zlib.compress(ramp(n, 4))
+put("detached", "mhd_raw", detached_input(mhd("MET_UCHAR", "input.raw", "ElementSpacing = 1 1.5 2\nOffset = 1 2 3\n"),
+                                          ramp(n, 1), meta=True))
+put("detached", "mhd_msb", detached_input(mhd("MET_SHORT", "input.raw", "BinaryData = True\nBinaryDataByteOrderMSB = True\n"
+                                                                        "TransformMatrix = 0 1 0 1 0 0 0 0 1\n"),
+                                          ramp(n, 2), meta=True))
+put("detached", "mhd_zlib", detached_input(mhd("MET_FLOAT", "input.raw", "CompressedData = True\nCompressedDataSize = %d\n"
+                                                                         % len(comp)), comp, meta=True))
+put("detached", "mhd_gzip_nosize", detached_input(mhd("MET_USHORT", "input.raw", "CompressedData = True\n"),
+                                                  gzip.compress(ramp(n, 2), mtime=0), meta=True))
+put("detached", "mhd_headersize", detached_input(mhd("MET_DOUBLE", "input.raw", "HeaderSize = 5\n"),
+                                                 b"\0" * 5 + ramp(n, 8), meta=True))
+put("detached", "mhd_headersize_end", detached_input(mhd("MET_INT", "input.raw", "HeaderSize = -1\n"),
+                                                     b"junk" + ramp(n, 4), meta=True))
+put("detached", "mhd_zlib_headersize_end", detached_input(mhd("MET_FLOAT", "input.raw", "CompressedData = True\n"
+                                                              "CompressedDataSize = %d\nHeaderSize = -1\n" % len(comp)),
+                                                          b"junk" + comp, meta=True))
+put("detached", "mhd_local", detached_input(mhd("MET_CHAR", "LOCAL") + "x" * n, b"", meta=True))
+put("detached", "mha_detached", detached_input(mhd("MET_UINT", "input.raw"), ramp(n, 4), meta=True, alt=True))
+put("detached", "mhd_missing", detached_input(mhd("MET_UCHAR", "nonexistent.raw"), b"", meta=True))
+put("detached", "mhd_companion_missing", detached_input(mhd("MET_UCHAR", "input.raw"), b"", meta=True, kind=1))
+put("detached", "mhd_companion_fifo", detached_input(mhd("MET_UCHAR", "input.raw"), b"", meta=True, kind=2))
+put("detached", "mhd_companion_folder", detached_input(mhd("MET_UCHAR", "input.raw"), b"", meta=True, kind=3))
+put("detached", "mhd_abs_passwd", detached_input(mhd("MET_UCHAR", "/etc/passwd"), b"", meta=True))
+put("detached", "mhd_dev_zero", detached_input(mhd("MET_UCHAR", "/dev/zero"), b"", meta=True))
+put("detached", "mhd_self", detached_input(mhd("MET_UCHAR", "input.mhd", "HeaderSize = -1\n"), b"", meta=True))
+put("detached", "mhd_list", detached_input(mhd("MET_UCHAR", "LIST") + "input.raw\ninput.raw\n", ramp(n, 1), meta=True))
+put("detached", "mhd_format_list", detached_input(mhd("MET_UCHAR", "input%03d.raw 1 2 1"), ramp(n, 1), meta=True))
+put("detached", "mhd_space_in_name", detached_input(mhd("MET_UCHAR", "input raw"), ramp(n, 1), meta=True))

@@ -1,6 +1,8 @@
 // Shared helpers of the volume readers: errors, checked files, zlib, byte
 // order, text and base64.
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -62,19 +64,29 @@ std::string data_file_label(const std::string& header_path, const std::string& d
 
 InputFile::InputFile(const std::string& path, const std::string& label)
     : path_(path), label_(label.empty() ? path : label) {
-  f_ = std::fopen(path.c_str(), "rb");
-  if (!f_) fail(ErrorCode::Io, label_, std::string("cannot open for reading: ") + std::strerror(errno));
+  // Headers name their data files, so `path` may come from a hostile file:
+  // anything but a regular file is refused before it is opened (opening a
+  // FIFO blocks until a writer appears, opening some devices has side
+  // effects), and the open itself does not block (O_NONBLOCK) in case the
+  // path changed in between; fstat then checks what was really opened.
   struct stat st {};
-  if (fstat(fileno(f_), &st) != 0) {
-    const int e = errno;
-    std::fclose(f_);
-    f_ = nullptr;
-    fail(ErrorCode::Io, label_, std::string("cannot stat: ") + std::strerror(e));
+  if (stat(path.c_str(), &st) != 0) {
+    fail(ErrorCode::Io, label_, std::string("cannot open for reading: ") + std::strerror(errno));
   }
-  if (!S_ISREG(st.st_mode)) {
-    std::fclose(f_);
-    f_ = nullptr;
-    fail(ErrorCode::Io, label_, "not a regular file");
+  if (!S_ISREG(st.st_mode)) fail(ErrorCode::Io, label_, "not a regular file");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) fail(ErrorCode::Io, label_, std::string("cannot open for reading: ") + std::strerror(errno));
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const int e = errno;
+    ::close(fd);
+    fail(ErrorCode::Io, label_, S_ISREG(st.st_mode) ? std::string("cannot stat: ") + std::strerror(e)
+                                                    : std::string("not a regular file"));
+  }
+  const int fl = fcntl(fd, F_GETFL);
+  if (fl < 0 || fcntl(fd, F_SETFL, fl & ~O_NONBLOCK) != 0 || !(f_ = fdopen(fd, "rb"))) {
+    const int e = errno;
+    ::close(fd);
+    fail(ErrorCode::Io, label_, std::string("cannot open for reading: ") + std::strerror(e));
   }
   size_ = uint64_t(st.st_size);
 }
