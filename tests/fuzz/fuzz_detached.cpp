@@ -28,18 +28,14 @@
 #include "volume_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size < 3) return 0;
-  const unsigned flags = data[0];
-  const bool meta = flags & 1, alt_name = flags & 2;
-  const isc_fuzz::Companion kind = isc_fuzz::companion_kind(flags >> 2);
-  size_t hdr_len = size_t(data[1] | (data[2] << 8));
-  if (hdr_len > size - 3) hdr_len = size - 3;
-  const uint8_t* hdr = data + 3;
+  isc_fuzz::TwoFiles in;
+  if (!isc_fuzz::split_two_files(data, size, &in)) return 0;
+  const bool meta = in.flags & 1, alt_name = in.flags & 2;
 
   isc_fuzz::clear_scratch();
   const char* name = meta ? (alt_name ? "input.mha" : "input.mhd") : (alt_name ? "input.nrrd" : "input.nhdr");
-  const std::string path = isc_fuzz::write_scratch(name, hdr, hdr_len);
-  isc_fuzz::write_companion(kind, "input.raw", hdr + hdr_len, size - 3 - hdr_len);
+  const std::string path = isc_fuzz::write_scratch(name, in.head, in.head_size);
+  isc_fuzz::write_companion(in.kind, "input.raw", in.rest, in.rest_size);
   isc::Volume v;
   try {
     v = isc::read_volume(path);

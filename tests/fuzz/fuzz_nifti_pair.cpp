@@ -74,15 +74,14 @@ void check_single_file(const uint8_t* hdr, const uint8_t* img, size_t img_size, 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size < 3) return 0;
-  const unsigned flags = data[0];
-  const bool upper = flags & 1, via_img = flags & 2;
-  const isc_fuzz::Companion kind = isc_fuzz::companion_kind(flags >> 2);
-  size_t hdr_len = size_t(data[1] | (data[2] << 8));
-  if (hdr_len > size - 3) hdr_len = size - 3;
-  const uint8_t* hdr = data + 3;
-  const uint8_t* img = hdr + hdr_len;
-  const size_t img_len = size - 3 - hdr_len;
+  isc_fuzz::TwoFiles in;
+  if (!isc_fuzz::split_two_files(data, size, &in)) return 0;
+  const bool upper = in.flags & 1, via_img = in.flags & 2;
+  const isc_fuzz::Companion kind = in.kind;
+  const uint8_t* hdr = in.head;
+  const size_t hdr_len = in.head_size;
+  const uint8_t* img = in.rest;
+  const size_t img_len = in.rest_size;
 
   isc_fuzz::clear_scratch();
   const std::string hdr_path = isc_fuzz::write_scratch(upper ? "input.HDR" : "input.hdr", hdr, hdr_len);

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -85,6 +86,17 @@ std::string make_scratch_dir(const std::string& name) {
     std::abort();
   }
   return path;
+}
+
+bool split_two_files(const uint8_t* data, size_t size, TwoFiles* out) {
+  if (size < 3) return false;
+  out->flags = data[0];
+  out->kind = companion_kind(out->flags >> 2);
+  out->head_size = std::min(size_t(data[1] | (data[2] << 8)), size - 3);
+  out->head = data + 3;
+  out->rest = out->head + out->head_size;
+  out->rest_size = size - 3 - out->head_size;
+  return true;
 }
 
 Companion companion_kind(unsigned kind_bits) {

@@ -44,6 +44,20 @@ enum class Companion { Regular, Missing, Fifo, Folder };
 Companion companion_kind(unsigned kind_bits);
 void write_companion(Companion kind, const std::string& name, const uint8_t* data, size_t size);
 
+// The input layout of the two-file targets (nifti_pair, detached): byte 0
+// flags (bits 2.. the companion kind), bytes 1-2 the header length (little
+// endian, cut to what is there), the header, then the companion's bytes.
+struct TwoFiles {
+  unsigned flags = 0;
+  Companion kind = Companion::Regular;
+  const uint8_t* head = nullptr;
+  size_t head_size = 0;
+  const uint8_t* rest = nullptr;
+  size_t rest_size = 0;
+};
+// False when the input is shorter than its 3 fixed bytes.
+bool split_two_files(const uint8_t* data, size_t size, TwoFiles* out);
+
 // Aborts with a message: a property of the code under test is violated.
 [[noreturn]] void fail(const char* target, const std::string& what);
 
