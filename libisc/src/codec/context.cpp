@@ -539,8 +539,9 @@ class Walker {
     out.symbols.push_back(uint8_t(sym));
     rec.push_back(Rec{{low[0], low[1], low[2]}, {0, 0, 0}, uint8_t(sym), 0});
     if constexpr (kEncode) {
-      for (int a = 0; a < 3; ++a)
-        if (sym & (1 << a)) tvalue(idx, a);
+      if (sym & 1) tvalue<0>(idx);
+        if (sym & 2) tvalue<1>(idx);
+        if (sym & 4) tvalue<2>(idx);
       ++cursor_;
     }
   }
@@ -551,9 +552,9 @@ class Walker {
     const size_t n = rec.size();
     for (size_t idx = 0; idx < n; ++idx) {
       const unsigned sym = rec[idx].sym;
-      if (sym & 1) tvalue(int32_t(idx), 0);
-      if (sym & 2) tvalue(int32_t(idx), 1);
-      if (sym & 4) tvalue(int32_t(idx), 2);
+      if (sym & 1) tvalue<0>(int32_t(idx));
+      if (sym & 2) tvalue<1>(int32_t(idx));
+      if (sym & 4) tvalue<2>(int32_t(idx));
     }
   }
 
@@ -566,74 +567,74 @@ class Walker {
     return int32_t(num >= 0 ? num / den : -((-num + den - 1) / den));
   }
 
-  // §6.4.5 prediction of the q-value of crossed edge (p, a) of point idx.
-  void tvalue(int32_t idx, int a) {
-    const int b1 = a == 0 ? 1 : 0, b2 = a == 2 ? 1 : 2;
-    const int bs[2] = {b1, b2};
-    const Rec r0 = rec[size_t(idx)];
-    const int32_t* nbi = r0.nb;
-    const int32_t lowa = nbi[a];
-    // Heights of the two neighbouring columns p - e_b along a, relative to
-    // edge (p, a): the crossing of (p - e_b, a), else that of (p - e_b - e_a, a)
-    // minus 2^m (§6.4.5).
-    int32_t h[2] = {0, 0};
-    bool have[2] = {false, false};
-    for (int s = 0; s < 2; ++s) {
-      const int b = bs[s];
-      const int32_t n1 = nbi[b];
-      const int32_t below = lowa >= 0 ? nb_of(lowa, b) : n1 >= 0 ? nb_of(n1, a) : -1;
-      if (crossed(n1, a)) {
-        h[s] = q_of(n1, a);
-        have[s] = true;
-      } else if (crossed(below, a)) {
-        h[s] = q_of(below, a) - M_;
-        have[s] = true;
+  // §6.4.5 prediction of the q-value of crossed edge (p, A) of point idx, and
+  // its coding. The axis is a template parameter and the records are read
+  // through a local pointer, so the neighbour look-ups are fixed offsets.
+  template <int A>
+  void tvalue(int32_t idx) {
+    constexpr int b1 = A == 0 ? 1 : 0, b2 = A == 2 ? 1 : 2;
+    const Rec* const R = rec.data();
+    const auto crossed_at = [R](int32_t n, int ax) { return n >= 0 && ((R[n].sym >> ax) & 1); };
+    const Rec& r0 = R[idx];
+    const int32_t lowa = r0.nb[A], n1[2] = {r0.nb[b1], r0.nb[b2]};
+    const unsigned sym0 = r0.sym;
+    // Heights of the two neighbouring columns p - e_b along A, relative to
+    // edge (p, A): the crossing of (p - e_b, A), else that of
+    // (p - e_b - e_A, A) minus 2^m (§6.4.5).
+    const auto height = [&](int32_t n, int b, int32_t& h) {
+      if (crossed_at(n, A)) {
+        h = R[n].q[A];
+        return true;
       }
-    }
+      const int32_t below = lowa >= 0 ? R[lowa].nb[b] : n >= 0 ? R[n].nb[A] : -1;
+      if (crossed_at(below, A)) {
+        h = int32_t(R[below].q[A]) - M_;
+        return true;
+      }
+      return false;
+    };
+    int32_t h0 = 0, h1 = 0;
+    const bool have0 = height(n1[0], b1, h0), have1 = height(n1[1], b2, h1);
     int32_t pred;
     int ctx;
-    if (have[0] && have[1]) {
-      const int32_t dg = nbi[b1] >= 0 ? nb_of(nbi[b1], b2) : nbi[b2] >= 0 ? nb_of(nbi[b2], b1) : -1;
-      if (crossed(dg, a)) {  // plane through three parallel crossings
-        const int32_t z = q_of(dg, a);
-        pred = h[0] + h[1] - z;
-        ctx = 8 + std::min(bit_length(uint32_t(std::abs(h[0] - z) + std::abs(h[1] - z))), 4);
+    if (have0 && have1) {
+      const int32_t dg = n1[0] >= 0 ? R[n1[0]].nb[b2] : n1[1] >= 0 ? R[n1[1]].nb[b1] : -1;
+      if (crossed_at(dg, A)) {  // plane through three parallel crossings
+        const int32_t z = R[dg].q[A];
+        pred = h0 + h1 - z;
+        ctx = 8 + std::min(bit_length(uint32_t(std::abs(h0 - z) + std::abs(h1 - z))), 4);
       } else {
-        pred = (h[0] + h[1]) >> 1;
-        ctx = 3 + std::min(bit_length(uint32_t(std::abs(h[0] - h[1]))), 4);
+        pred = (h0 + h1) >> 1;
+        ctx = 3 + std::min(bit_length(uint32_t(std::abs(h0 - h1))), 4);
       }
-    } else if (have[0] || have[1]) {
-      const int s = have[0] ? 0 : 1;
-      const int32_t n1 = nbi[bs[s]];
-      pred = h[s];
+    } else if (have0 || have1) {
+      const int b = have0 ? b1 : b2;
+      const int32_t n = have0 ? n1[0] : n1[1], hs = have0 ? h0 : h1;
+      pred = hs;
       ctx = 1;
-      if (crossed(n1, a) && crossed(nb_of(n1, bs[s]), a)) {  // line through p - e_b, p - 2e_b
-        pred = 2 * h[s] - q_of(nb_of(n1, bs[s]), a);
+      if (crossed_at(n, A) && crossed_at(R[n].nb[b], A)) {  // line through p - e_b, p - 2e_b
+        pred = 2 * hs - R[R[n].nb[b]].q[A];
         ctx = 2;
-      }
-      // The crossing of p's own edge (p, b), decoded before (b < a), and that
-      // of the column p - e_b span a line in the plane of e_a and e_b.
-      const int b = bs[s];
-      if (ctx == 1 && b < a && ((r0.sym >> b) & 1)) {
-        pred = line_to_own_crossing(h[s], rec[size_t(idx)].q[b]);
-        ctx = 13 + std::min(bit_length(uint32_t(std::abs(h[s] - pred))), 4);
+      } else if (b < A && ((sym0 >> b) & 1)) {
+        // The crossing of p's own edge (p, b), decoded before (b < A), and
+        // that of the column p - e_b span a line in the plane of e_A and e_b.
+        pred = line_to_own_crossing(hs, r0.q[b]);
+        ctx = 13 + std::min(bit_length(uint32_t(std::abs(hs - pred))), 4);
       }
     } else {
       pred = M_ >> 1;
       ctx = 0;
-      const unsigned own = r0.sym & ((1u << a) - 1);
+      const unsigned own = sym0 & ((1u << A) - 1);
       if (own) {
         // p's own crossing on the first earlier axis: as far from p along
-        // (p, a) as along it, for a normal at 45 degrees to both.
-        pred = rec[size_t(idx)].q[__builtin_ctz(own)];
+        // (p, A) as along it, for a normal at 45 degrees to both.
+        pred = r0.q[__builtin_ctz(own)];
         ctx = 18 + std::min(bit_length(uint32_t(std::abs(pred - (M_ >> 1)))), 4);
       } else {
         // The crossings of the edges (p - e_b, b) that end at p, mirrored.
         int32_t sum = 0, cnt = 0;
-        for (int t = 0; t < 2; ++t) {
-          const int32_t n1 = nbi[bs[t]];
-          if (crossed(n1, bs[t])) sum += M_ - 1 - q_of(n1, bs[t]), ++cnt;
-        }
+        if (crossed_at(n1[0], b1)) sum += M_ - 1 - R[n1[0]].q[b1], ++cnt;
+        if (crossed_at(n1[1], b2)) sum += M_ - 1 - R[n1[1]].q[b2], ++cnt;
         if (cnt) {
           pred = cnt == 2 ? sum >> 1 : sum;
           ctx = 23 + (cnt == 2) * 2 + (pred >= (M_ >> 1));
@@ -645,7 +646,7 @@ class Walker {
       const uint32_t qt = kEncode ? in->tcodes[out.tcodes.size()] : 0;
       for (int i = m_ - 1; i >= 0; --i) node = 2 * node + uint32_t(code(2, tree_[node], int(qt >> i) & 1));
       out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
-      rec[size_t(idx)].q[a] = out.tcodes.back();
+      rec[size_t(idx)].q[A] = out.tcodes.back();
       return;
     }
     const int32_t qh = std::clamp(pred, int32_t(0), M_ - 1);
@@ -658,16 +659,29 @@ class Walker {
       u = ar <= sm ? uint32_t(r > 0 ? 2 * r - 1 : -2 * r) : uint32_t(sm + ar);
     }
     // u + 1 = 2^k + mantissa, k in 0..m: k in unary (no stop bit at k = m), then
-    // the k mantissa bits, most significant first.
+    // the k mantissa bits, most significant first. The decoder's state stays
+    // in locals for the q-value.
+    RangeDecoder* const d2 = dec[2];
+    typename RangeDecoder::Regs rg{};
+    if constexpr (!kEncode) rg = d2->regs();
+    const auto bit = [&](BitModel& model, int truth) {
+      if constexpr (kEncode) {
+        enc[2].encode(model, truth);
+        return truth;
+      } else {
+        (void)truth;
+        return d2->decode(rg, model);
+      }
+    };
     const int kt = bit_length(u + 1) - 1;
+    BitModel* const tk = tk_ + ctx * kMaxK;
     int k = 0;
-    while (k < m_ && code(2, tk_[ctx * kMaxK + k], kt > k)) ++k;
+    while (k < m_ && bit(tk[k], kt > k)) ++k;
+    BitModel* const tm = tm_ + (ctx * kMaxK + k) * 16;
     uint32_t v = 1;
-    for (int i = k - 1; i >= 0; --i) {
-      int bit = code(2, tm_[(ctx * kMaxK + k) * 16 + i], int((u + 1) >> i) & 1);
-      v = (v << 1) | uint32_t(bit);
-    }
+    for (int i = k - 1; i >= 0; --i) v = (v << 1) | uint32_t(bit(tm[i], int((u + 1) >> i) & 1));
     if constexpr (!kEncode) {
+      d2->set(rg);
       u = v - 1;
       if (u >= uint32_t(M_)) fail_residual(u);
       int32_t r;
@@ -678,7 +692,7 @@ class Walker {
       q = qh + r;
     }
     out.tcodes.push_back(uint16_t(q));
-    rec[size_t(idx)].q[a] = uint16_t(q);
+    rec[size_t(idx)].q[A] = uint16_t(q);
   }
 
   std::array<uint32_t, 3> dims_;

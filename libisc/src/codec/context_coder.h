@@ -114,6 +114,39 @@ class RangeDecoder {
     pos_ = 4;
     if (code_ == 0xFFFFFFFFu) fail(0, "starts with FF FF FF FF, which no encoder produces");
   }
+  // The decoder's state as a value. A hot loop keeps it in locals, so in
+  // registers: members reached through `this` are reloaded after every model
+  // store (the uint8_t counter may alias them).
+  struct Regs {
+    uint32_t code, range;
+    const uint8_t* at;   // next byte
+    const uint8_t* end;  // one past the stream's last byte
+  };
+  Regs regs() const { return {code_, range_, p_ + pos_, p_ + n_}; }
+  void set(const Regs& r) {
+    code_ = r.code;
+    range_ = r.range;
+    pos_ = size_t(r.at - p_);
+  }
+  [[gnu::always_inline]] int decode(Regs& r, BitModel& m) const {
+    const uint32_t bound = (r.range >> 16) * m.p;
+    int bit;
+    if (r.code < bound) {
+      r.range = bound;
+      bit = 0;
+    } else {
+      r.code -= bound;
+      r.range -= bound;
+      bit = 1;
+    }
+    update_model(m, bit);
+    while (r.range < (1u << 24)) {
+      if (r.at == r.end) fail(n_, "is cut short: the range decoder needs a byte after its last byte");
+      r.code = (r.code << 8) | *r.at++;
+      r.range <<= 8;
+    }
+    return bit;
+  }
   [[gnu::always_inline]] int decode(BitModel& m) {
     const uint32_t bound = (range_ >> 16) * m.p;
     int bit;
@@ -143,7 +176,7 @@ class RangeDecoder {
   const std::string& what() const { return what_; }
 
  private:
-  [[noreturn]] void fail(size_t at, const std::string& why) const {
+  [[noreturn, gnu::cold, gnu::noinline]] void fail(size_t at, const std::string& why) const {
     const int64_t off = base_ < 0 ? -1 : base_ + int64_t(at);
     throw Error(ErrorCode::StreamCorrupt,
                 what_ + (off >= 0 ? " (byte " + std::to_string(off) + ")" : std::string()) + " " + why + " (§6.4.2)",
