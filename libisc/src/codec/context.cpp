@@ -446,11 +446,11 @@ class Walker {
     if (!((k.ingrid >> C) & 1)) return;
     const bool forced = C == k.last && !k.any;  // §10.1: this leaf must be a point
     if (!forced) ++octree_bits;
-    const Pt p{k.o[0] + (C & 1), k.o[1] + ((C >> 1) & 1), k.o[2] + ((C >> 2) & 1)};
+    const auto pt = [&k] { return Pt{k.o[0] + (C & 1), k.o[1] + ((C >> 1) & 1), k.o[2] + ((C >> 2) & 1)}; };
     const unsigned ls[3] = {lower_sym<C, 0>(k), lower_sym<C, 1>(k), lower_sym<C, 2>(k)};
     int truth = 0;
     if constexpr (kEncode) {
-      if (cursor_ < in->points.size() && in->points[cursor_] == p) truth = in->symbols[cursor_];
+      if (cursor_ < in->points.size() && in->points[cursor_] == pt()) truth = in->symbols[cursor_];
     }
     const int coded = int(k.coded >> (3 * C)) & 7, der = int(k.derived >> (3 * C)) & 7;
     int sym = 0;
@@ -458,7 +458,7 @@ class Walker {
     if (der & 2) sym |= derived_bit<C, 1>(k, ls) << 1;
     if (der & 4) sym |= derived_bit<C, 2>(k, ls) << 2;
     if constexpr (kEncode) {
-      if ((truth & der) != sym) fail_square(p);
+      if ((truth & der) != sym) fail_square(pt());
     }
     // §6.4.4: on a forced leaf with nothing set so far, its last coded bit is 1.
     const int implied = forced && sym == 0 && coded ? 1 << (31 - __builtin_clz(unsigned(coded))) : 0;
@@ -469,7 +469,7 @@ class Walker {
       if (sym != truth) fail_order();
     }
     if (sym == 0) {
-      if (forced) fail_forced(p);
+      if (forced) fail_forced(pt());
       return;
     }
     k.any = true;
@@ -477,7 +477,7 @@ class Walker {
     k.sym[C] = uint8_t(sym);
     k.idx[C] = int32_t(out.points.size());
     const int32_t low[3] = {lower_index<C, 0>(k), lower_index<C, 1>(k), lower_index<C, 2>(k)};
-    add_point(p, sym, low);
+    add_point(pt(), sym, low);
   }
 
   // One coded symbol bit (§6.4.4 rule 3), as the bit at position A.
