@@ -250,9 +250,6 @@ class Walker {
     const BlockEntry& e = blines_[a].get(bline_of(o, a));
     return e.coord1 == (o[a] >> 1) ? e : kNoBlock;
   }
-  int crossed(int32_t n, int a) const { return n >= 0 ? (rec[size_t(n)].sym >> a) & 1 : 0; }
-  int32_t q_of(int32_t n, int a) const { return rec[size_t(n)].q[a]; }
-  int32_t nb_of(int32_t n, int b) const { return rec[size_t(n)].nb[b]; }
 
   // §10.1 traversal of a node whose bit is 1; children above the leaves are
   // coded in stream 0 (§6.4.3), the leaves of a level-(d-1) node in stream 1.
