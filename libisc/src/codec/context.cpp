@@ -536,9 +536,7 @@ class Walker {
     out.symbols.push_back(uint8_t(sym));
     rec.push_back(Rec{{low[0], low[1], low[2]}, {0, 0, 0}, uint8_t(sym), 0});
     if constexpr (kEncode) {
-      if (sym & 1) tvalue<0>(idx);
-        if (sym & 2) tvalue<1>(idx);
-        if (sym & 4) tvalue<2>(idx);
+      tvalues_of(idx, unsigned(sym));
       ++cursor_;
     }
   }
@@ -547,12 +545,13 @@ class Walker {
   // point order and x, y, z within a point (§6.4.5).
   void tvalues() {
     const size_t n = rec.size();
-    for (size_t idx = 0; idx < n; ++idx) {
-      const unsigned sym = rec[idx].sym;
-      if (sym & 1) tvalue<0>(int32_t(idx));
-      if (sym & 2) tvalue<1>(int32_t(idx));
-      if (sym & 4) tvalue<2>(int32_t(idx));
-    }
+    for (size_t idx = 0; idx < n; ++idx) tvalues_of(int32_t(idx), rec[idx].sym);
+  }
+  // The q-values of point idx with symbol sym, x, y, z in this order.
+  void tvalues_of(int32_t idx, unsigned sym) {
+    if (sym & 1) tvalue<0>(idx);
+    if (sym & 2) tvalue<1>(idx);
+    if (sym & 4) tvalue<2>(idx);
   }
 
   // §6.4.5: the surface meets the plane of e_a and e_b along the line through

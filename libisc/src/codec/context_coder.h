@@ -107,27 +107,25 @@ class RangeEncoder {
 // first byte (-1 when unknown) for error offsets.
 class RangeDecoder {
  public:
-  RangeDecoder(const uint8_t* data, size_t size, int64_t base, std::string what)
-      : p_(data), n_(size), base_(base), what_(std::move(what)) {
-    if (n_ < 4) fail(n_, "is " + std::to_string(n_) + " bytes, shorter than the 4 bytes the range decoder starts with");
-    code_ = uint32_t(p_[0]) << 24 | uint32_t(p_[1]) << 16 | uint32_t(p_[2]) << 8 | p_[3];
-    pos_ = 4;
-    if (code_ == 0xFFFFFFFFu) fail(0, "starts with FF FF FF FF, which no encoder produces");
-  }
-  // The decoder's state as a value. A hot loop keeps it in locals, so in
-  // registers: members reached through `this` are reloaded after every model
-  // store (the uint8_t counter may alias them).
+  // The decoder's state as a value. A hot loop may copy it into locals, so
+  // into registers (members reached through `this` are reloaded after every
+  // model store, whose uint8_t counter may alias them), and copy it back.
   struct Regs {
     uint32_t code, range;
     const uint8_t* at;   // next byte
     const uint8_t* end;  // one past the stream's last byte
   };
-  Regs regs() const { return {code_, range_, p_ + pos_, p_ + n_}; }
-  void set(const Regs& r) {
-    code_ = r.code;
-    range_ = r.range;
-    pos_ = size_t(r.at - p_);
+
+  RangeDecoder(const uint8_t* data, size_t size, int64_t base, std::string what)
+      : p_(data), base_(base), what_(std::move(what)) {
+    r_ = Regs{0, 0xFFFFFFFFu, p_, p_ + size};
+    if (size < 4) fail(size, "is " + std::to_string(size) + " bytes, shorter than the 4 bytes the range decoder starts with");
+    r_.code = uint32_t(p_[0]) << 24 | uint32_t(p_[1]) << 16 | uint32_t(p_[2]) << 8 | p_[3];
+    r_.at = p_ + 4;
+    if (r_.code == 0xFFFFFFFFu) fail(0, "starts with FF FF FF FF, which no encoder produces");
   }
+  Regs regs() const { return r_; }
+  void set(const Regs& r) { r_ = r; }
   [[gnu::always_inline]] int decode(Regs& r, BitModel& m) const {
     const uint32_t bound = (r.range >> 16) * m.p;
     int bit;
@@ -141,41 +139,25 @@ class RangeDecoder {
     }
     update_model(m, bit);
     while (r.range < (1u << 24)) {
-      if (r.at == r.end) fail(n_, "is cut short: the range decoder needs a byte after its last byte");
+      if (r.at == r.end) fail(size(), "is cut short: the range decoder needs a byte after its last byte");
       r.code = (r.code << 8) | *r.at++;
       r.range <<= 8;
     }
     return bit;
   }
-  [[gnu::always_inline]] int decode(BitModel& m) {
-    const uint32_t bound = (range_ >> 16) * m.p;
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
-    update_model(m, bit);
-    while (range_ < (1u << 24)) {
-      if (pos_ == n_) fail(n_, "is cut short: the range decoder needs a byte after its last byte");
-      code_ = (code_ << 8) | p_[pos_++];
-      range_ <<= 8;
-    }
-    return bit;
-  }
+  [[gnu::always_inline]] int decode(BitModel& m) { return decode(r_, m); }
   // §6.4.2: the decoder must have read exactly the stream's bytes.
   void finish() const {
-    if (pos_ != n_)
-      fail(pos_, "has " + std::to_string(n_ - pos_) + " bytes after the last byte the range decoder reads");
+    if (r_.at != r_.end)
+      fail(pos(), "has " + std::to_string(size() - pos()) + " bytes after the last byte the range decoder reads");
   }
-  int64_t offset() const { return base_ < 0 ? -1 : base_ + int64_t(pos_); }
+  int64_t offset() const { return base_ < 0 ? -1 : base_ + int64_t(pos()); }
   int64_t base() const { return base_; }
   const std::string& what() const { return what_; }
 
  private:
+  size_t pos() const { return size_t(r_.at - p_); }
+  size_t size() const { return size_t(r_.end - p_); }
   [[noreturn, gnu::cold, gnu::noinline]] void fail(size_t at, const std::string& why) const {
     const int64_t off = base_ < 0 ? -1 : base_ + int64_t(at);
     throw Error(ErrorCode::StreamCorrupt,
@@ -183,10 +165,9 @@ class RangeDecoder {
                 off);
   }
   const uint8_t* p_;
-  size_t n_, pos_ = 0;
   int64_t base_;
   std::string what_;
-  uint32_t code_ = 0, range_ = 0xFFFFFFFFu;
+  Regs r_;
 };
 
 }  // namespace isc::detail
