@@ -11,9 +11,10 @@
 #          one line per target run so far in DIR (CPU seconds from DIR/TARGET.time)
 # DIR defaults to build-fuzz/campaign, BIN (the fuzz binaries) to build-fuzz/bin.
 # Build the binaries first (README, "Fuzzing and sanitizers"). CPU time is
-# counted when a fuzzer exits: stop a campaign with SIGINT (kill -INT), which
-# lets libFuzzer print its final statistics; never with SIGSTOP, which turns
-# the pause into false timeouts.
+# counted when a fuzzer exits: stop a campaign with SIGINT to its process group
+# (Ctrl-C; kill -INT -- -PID when started with setsid), which lets libFuzzer
+# print its final statistics; never with SIGSTOP, which turns the pause into
+# false timeouts.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 dir="$root/build-fuzz/campaign"
@@ -60,7 +61,13 @@ for t in "$@"; do
   [ -x "$bin/fuzz_$t" ] || { echo "campaign.sh: $bin/fuzz_$t is not built" >&2; exit 2; }
   [ -d "$root/tests/fuzz/corpus/$t" ] || { echo "campaign.sh: no corpus tests/fuzz/corpus/$t" >&2; exit 2; }
 done
+# SIGINT or SIGTERM to the process group (Ctrl-C, or kill -INT -- -PGID) also
+# reaches the fuzzer, which prints its statistics and exits; the run's CPU time
+# is then recorded and the campaign ends.
+stop=0
+trap 'stop=1' INT TERM
 for t in "$@"; do
+  [ "$stop" = 0 ] || break
   mkdir -p "$dir/$t" "$dir/art/$t"
   end=$(($(date +%s) + budget))
   run=0
@@ -76,6 +83,10 @@ for t in "$@"; do
         -malloc_limit_mb=1536 -print_final_stats=1 -artifact_prefix="$dir/art/$t/" \
         "$dir/$t" "$root/tests/fuzz/corpus/$t" >> "$dir/$t.log" 2>&1 || rc=$?; } 2>> "$dir/$t.time"
     echo "=== exit $rc" >> "$dir/$t.log"
+    # libFuzzer exits with 72 (-interrupted_exitcode) when SIGINT or SIGTERM
+    # stopped it; bash then does not run the trap itself.
+    [ "$rc" = 72 ] && stop=1
+    [ "$stop" = 0 ] || break
   done
 done
 stats
