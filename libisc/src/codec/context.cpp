@@ -414,26 +414,32 @@ class Walker {
   }
 
   // Derived bit of axis A of child C (§6.4.4 rule 2), from the square
-  // p - e_b, p + e_a - e_b, p + e_a, p (§10.4), b from kDerived.
+  // p - e_b, p + e_a - e_b, p + e_a, p (§10.4), b from kDerived: one of the
+  // two other axes, dispatched so that the square's cells are constants.
   template <int C, int A>
   int derived_bit(const Block& k, const unsigned* ls) const {
+    constexpr int B1 = A == 0 ? 1 : 0, B2 = A == 2 ? 1 : 2;
     const unsigned b = (k.dtab[C] >> (2 * A)) & 3;
+    return b == B1 ? derived_bit_from<C, A, B1>(k, ls) : derived_bit_from<C, A, B2>(k, ls);
+  }
+  template <int C, int A, int B>
+  int derived_bit_from(const Block& k, const unsigned* ls) const {
     int far;
-    if (!((C >> A) & 1) && ((C >> b) & 1)) {
-      far = (k.sym[C + (1 << A) - (1 << b)] >> b) & 1;  // p + e_a - e_b is in this block
-    } else if (!((C >> A) & 1)) {
-      far = (k.pv[b].sym[C | (1 << A) | (1 << b)] >> b) & 1;  // in the block o - 2e_b (b != a)
+    if constexpr (!((C >> A) & 1) && ((C >> B) & 1)) {
+      far = (k.sym[C + (1 << A) - (1 << B)] >> B) & 1;  // p + e_a - e_b is in this block
+    } else if constexpr (!((C >> A) & 1)) {
+      far = (k.pv[B].sym[C | (1 << A) | (1 << B)] >> B) & 1;  // in the block o - 2e_b (b != a)
     } else {
       // p + e_a - e_b lies in the block t = o + 2e_a (- 2e_b when p_b = o_b),
       // decoded before o (kDerived: o_b > 0 then) and the last of its block
       // line along b when it is decoded.
       Pt t = k.o;
       t[A] += 2;
-      if (!((C >> b) & 1)) t[b] -= 2;
-      const BlockEntry& e = blines_[b].get(bline_of(t, int(b)));
-      far = e.coord1 == (t[b] >> 1) + 1 ? (e.sym[(C & ~(1 << A)) ^ (1 << b)] >> b) & 1 : 0;
+      if constexpr (!((C >> B) & 1)) t[B] -= 2;
+      const BlockEntry& e = blines_[B].get(bline_of(t, B));
+      far = e.coord1 == (t[B] >> 1) + 1 ? (e.sym[(C & ~(1 << A)) ^ (1 << B)] >> B) & 1 : 0;
     }
-    return (int((ls[b] >> A) ^ (ls[b] >> b)) & 1) ^ far;
+    return (int((ls[B] >> A) ^ (ls[B] >> B)) & 1) ^ far;
   }
 
   // §6.4.4 the leaf of child number C of block k: its symbol, and the point
