@@ -732,6 +732,21 @@ TEST(ImportVrml, SwitchAndLod) {
   EXPECT_TRUE(has_notice(m, "first (most detailed) level")) << notices_of(m);
 }
 
+// Found by fuzz_vrml (corpus/vrml/regression_switch_whichchoice_huge.wrl): a
+// whichChoice of 1e110 was converted to int64 (undefined behaviour).
+TEST(ImportVrml, SwitchWhichChoiceMustBeAnSFInt32) {
+  for (const char* v : {"1e110", "-1e300", "2147483648", "-2147483649", "1.5", "1 2", "nan", "inf"}) {
+    EXPECT_IMPORT_ERROR(write_text("which.wrl", std::string(kHeader) + "\nSwitch { whichChoice " + v + " choice [ ] }\n"),
+                        ErrorCode::VolumeData, "line 3", "Switch.whichChoice", "SFInt32");
+  }
+  // The extremes of SFInt32 are valid and choose nothing here.
+  for (const char* v : {"2147483647", "-2147483648"}) {
+    const ImportedMesh m = import_mesh(
+        write_text("which_ok.wrl", std::string(kHeader) + "Switch { whichChoice " + v + " choice [ ] }\n"));
+    EXPECT_EQ(m.mesh.triangle_count(), 0u) << v;
+  }
+}
+
 TEST(ImportVrml, UseOfDefInsideSkippedNode) {
   const ImportedMesh m = import_mesh(write_text(
       "skipped_def.wrl", std::string(kHeader) + "Unknown { geometry DEF G Sphere { } }\nShape { geometry USE G }\n"));

@@ -517,10 +517,13 @@ class VrmlParser {
       const Field* which = n.field("whichChoice");
       int64_t k = -1;
       if (which) {
-        if (which->numbers.size() != 1 || which->numbers[0] != std::floor(which->numbers[0])) {
-          fail(which->line, "Switch.whichChoice needs one integer");
+        // VRML97: whichChoice is an SFInt32, so a 32-bit integer (this also
+        // keeps the conversion below defined for any number the file holds).
+        const double w = which->numbers.size() == 1 ? which->numbers[0] : 0.5;
+        if (w != std::floor(w) || w < -2147483648.0 || w > 2147483647.0) {
+          fail(which->line, "Switch.whichChoice needs one integer from -2147483648 to 2147483647 (an SFInt32)");
         }
-        k = int64_t(which->numbers[0]);
+        k = int64_t(w);
       }
       const Field* choice = n.field("choice");
       if (choice && k >= 0 && uint64_t(k) < choice->nodes.size()) visit(choice->nodes[size_t(k)], x, depth + 1);
