@@ -77,6 +77,8 @@ constexpr Pop8Table kPop8{};
 
 inline int popcount3(unsigned s) { return int((s & 1) + ((s >> 1) & 1) + ((s >> 2) & 1)); }
 inline int bit_length(uint32_t v) { return v ? 32 - __builtin_clz(v) : 0; }
+// The two axes other than a, in x, y, z order: j = 0 the first, j = 1 the second.
+constexpr int other_axis(int a, int j) { return j == 0 ? (a == 0 ? 1 : 0) : (a == 2 ? 1 : 2); }
 
 // For each key and child c: per axis a (2 bits at 2a), the axis b whose
 // square derives bit a (the first in x, y, z order), or 3 when bit a is
@@ -90,7 +92,7 @@ struct DerivedTable {
         for (int a = 0; a < 3; ++a) {
           int from = 3;
           for (int j = 0; j < 2 && from == 3; ++j) {
-            const int b = j == 0 ? (a == 0 ? 1 : 0) : (a == 2 ? 1 : 2);
+            const int b = other_axis(a, j);
             const int ca = (c >> a) & 1, cb = (c >> b) & 1;
             bool derived = false;
             if (cb)  // p_b odd: its borrow is at 3*0 + b
@@ -386,7 +388,7 @@ class Walker {
     }
     for (int a = 0; a < 3; ++a)
       for (int j = 0; j < 2; ++j) {
-        const int b = j == 0 ? (a == 0 ? 1 : 0) : (a == 2 ? 1 : 2);
+        const int b = other_axis(a, j);
         if (borrow_even[b] > carry_odd[a]) key |= 1u << (3 + 2 * a + j);
       }
     return key;
@@ -418,7 +420,7 @@ class Walker {
   // two other axes, dispatched so that the square's cells are constants.
   template <int C, int A>
   int derived_bit(const Block& k, const unsigned* ls) const {
-    constexpr int B1 = A == 0 ? 1 : 0, B2 = A == 2 ? 1 : 2;
+    constexpr int B1 = other_axis(A, 0), B2 = other_axis(A, 1);
     const unsigned b = (k.dtab[C] >> (2 * A)) & 3;
     return b == B1 ? derived_bit_from<C, A, B1>(k, ls) : derived_bit_from<C, A, B2>(k, ls);
   }
@@ -574,7 +576,7 @@ class Walker {
   // through a local pointer, so the neighbour look-ups are fixed offsets.
   template <int A>
   void tvalue(int32_t idx) {
-    constexpr int b1 = A == 0 ? 1 : 0, b2 = A == 2 ? 1 : 2;
+    constexpr int b1 = other_axis(A, 0), b2 = other_axis(A, 1);
     const Rec* const R = rec.data();
     const auto crossed_at = [R](int32_t n, int ax) { return n >= 0 && ((R[n].sym >> ax) & 1); };
     const Rec& r0 = R[idx];

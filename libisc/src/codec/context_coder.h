@@ -107,9 +107,10 @@ class RangeEncoder {
 // first byte (-1 when unknown) for error offsets.
 class RangeDecoder {
  public:
-  // The decoder's state as a value. A hot loop may copy it into locals, so
-  // into registers (members reached through `this` are reloaded after every
-  // model store, whose uint8_t counter may alias them), and copy it back.
+  // The decoder's state as a value. A hot loop may copy it into locals, which
+  // the compiler can keep in registers across the loop instead of loading and
+  // storing the members on every decision, and copy it back before anything
+  // reads the offset.
   struct Regs {
     uint32_t code, range;
     const uint8_t* at;   // next byte
