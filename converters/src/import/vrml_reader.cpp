@@ -519,8 +519,9 @@ class VrmlParser {
       if (which) {
         // VRML97: whichChoice is an SFInt32, so a 32-bit integer (this also
         // keeps the conversion below defined for any number the file holds).
-        const double w = which->numbers.size() == 1 ? which->numbers[0] : 0.5;
-        if (w != std::floor(w) || w < -2147483648.0 || w > 2147483647.0) {
+        const bool one = which->numbers.size() == 1;
+        const double w = one ? which->numbers[0] : 0;
+        if (!one || w != std::floor(w) || w < -2147483648.0 || w > 2147483647.0) {
           fail(which->line, "Switch.whichChoice needs one integer from -2147483648 to 2147483647 (an SFInt32)");
         }
         k = int64_t(w);
