@@ -41,18 +41,20 @@ inline constexpr RateTable kRates{};
 
 [[gnu::always_inline]] inline void update_model(BitModel& m, int bit) {
   const uint32_t wf = kRates.fast[m.n], ws = kRates.slow[m.n];
-  uint32_t f = m.f, s = m.s;
-  if (bit) {
-    f -= (f * wf) >> 16;
-    s -= (s * ws) >> 16;
-  } else {
-    f += ((65536u - f) * wf) >> 16;
-    s += ((65536u - s) * ws) >> 16;
-  }
-  m.f = uint16_t(f);
-  m.s = uint16_t(s);
-  m.p = uint16_t((f + s) >> 1);
-  if (m.n < kSlowLimit) ++m.n;
+  const uint32_t f = m.f, s = m.s;
+  // §6.4.1 without a branch on the bit (decoded bits are hard to predict, and
+  // a mispredicted branch costs more than the arithmetic): each estimate
+  // moves towards its target, 0 after a 1 and 65536 after a 0, by
+  // floor(distance * w / 65536), the distance and the sign chosen by `mask`.
+  const uint32_t mask = 0u - uint32_t(bit);
+  const uint32_t df = (65536u - f) ^ (((65536u - f) ^ f) & mask);
+  const uint32_t ds = (65536u - s) ^ (((65536u - s) ^ s) & mask);
+  const uint32_t nf = f + ((((df * wf) >> 16) ^ mask) - mask);
+  const uint32_t ns = s + ((((ds * ws) >> 16) ^ mask) - mask);
+  m.f = uint16_t(nf);
+  m.s = uint16_t(ns);
+  m.p = uint16_t((nf + ns) >> 1);
+  m.n = uint8_t(m.n + (m.n < kSlowLimit));
 }
 
 // §6.4.2 encoder: low is 33 bits (carry in bit 32), range 32 bits.
@@ -129,15 +131,12 @@ class RangeDecoder {
   void set(const Regs& r) { r_ = r; }
   [[gnu::always_inline]] int decode(Regs& r, BitModel& m) const {
     const uint32_t bound = (r.range >> 16) * m.p;
-    int bit;
-    if (r.code < bound) {
-      r.range = bound;
-      bit = 0;
-    } else {
-      r.code -= bound;
-      r.range -= bound;
-      bit = 1;
-    }
+    // Bit 1 iff code >= bound; then code -= bound, range -= bound, else
+    // range = bound. Masks instead of a branch, as in update_model.
+    const int bit = r.code >= bound;
+    const uint32_t mask = 0u - uint32_t(bit);
+    r.code -= bound & mask;
+    r.range = bound + ((r.range - bound - bound) & mask);
     update_model(m, bit);
     while (r.range < (1u << 24)) {
       if (r.at == r.end) fail(size(), "is cut short: the range decoder needs a byte after its last byte");
