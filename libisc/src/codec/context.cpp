@@ -196,13 +196,15 @@ class Walker {
   CodeList out;  // decoded (or re-built) code list
   // Per decoded point: the points p - e_a (-1 if none), its q-values per axis
   // and its symbol, so that a prediction reads one record per neighbour.
+  // rec[0] is a sentinel, "no point" (index -1): no crossed edge and no
+  // neighbours, so a look-up of index -1 needs no test. Point n is rec[n + 1].
   struct Rec {
     int32_t nb[3];
     uint16_t q[3];
     uint8_t sym;
     uint8_t unused;
   };
-  std::vector<Rec> rec;
+  std::vector<Rec> rec{Rec{{-1, -1, -1}, {0, 0, 0}, 0, 0}};
   uint64_t octree_bits = 0;  // bits the §10.1 stream of this list has
 
   int want_mode = 0;  // encoder: t-value mode to write (§6.4.5)
@@ -552,8 +554,8 @@ class Walker {
   // The decoder's second pass: the q-values of the points decoded so far, in
   // point order and x, y, z within a point (§6.4.5).
   void tvalues() {
-    const size_t n = rec.size();
-    for (size_t idx = 0; idx < n; ++idx) tvalues_of(int32_t(idx), rec[idx].sym);
+    const size_t n = rec.size() - 1;
+    for (size_t idx = 0; idx < n; ++idx) tvalues_of(int32_t(idx), rec[idx + 1].sym);
   }
   // The q-values of point idx with symbol sym, x, y, z in this order.
   void tvalues_of(int32_t idx, unsigned sym) {
@@ -577,8 +579,8 @@ class Walker {
   template <int A>
   void tvalue(int32_t idx) {
     constexpr int b1 = other_axis(A, 0), b2 = other_axis(A, 1);
-    const Rec* const R = rec.data();
-    const auto crossed_at = [R](int32_t n, int ax) { return n >= 0 && ((R[n].sym >> ax) & 1); };
+    const Rec* const R = rec.data() + 1;  // R[-1] is the sentinel
+    const auto crossed_at = [R](int32_t n, int ax) { return (R[n].sym >> ax) & 1; };
     const Rec& r0 = R[idx];
     const int32_t lowa = r0.nb[A], n1[2] = {r0.nb[b1], r0.nb[b2]};
     const unsigned sym0 = r0.sym;
@@ -590,7 +592,9 @@ class Walker {
         h = R[n].q[A];
         return true;
       }
-      const int32_t below = lowa >= 0 ? R[lowa].nb[b] : n >= 0 ? R[n].nb[A] : -1;
+      // p - e_b - e_A through p - e_A or through p - e_b: the same point or
+      // -1 either way, so the greater of the two.
+      const int32_t below = std::max(R[lowa].nb[b], R[n].nb[A]);
       if (crossed_at(below, A)) {
         h = int32_t(R[below].q[A]) - M_;
         return true;
@@ -602,7 +606,7 @@ class Walker {
     int32_t pred;
     int ctx;
     if (have0 && have1) {
-      const int32_t dg = n1[0] >= 0 ? R[n1[0]].nb[b2] : n1[1] >= 0 ? R[n1[1]].nb[b1] : -1;
+      const int32_t dg = std::max(R[n1[0]].nb[b2], R[n1[1]].nb[b1]);  // p - e_b1 - e_b2, as `below`
       if (crossed_at(dg, A)) {  // plane through three parallel crossings
         const int32_t z = R[dg].q[A];
         pred = h0 + h1 - z;
@@ -650,7 +654,7 @@ class Walker {
       const uint32_t qt = kEncode ? in->tcodes[out.tcodes.size()] : 0;
       for (int i = m_ - 1; i >= 0; --i) node = 2 * node + uint32_t(code(2, tree_[node], int(qt >> i) & 1));
       out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
-      rec[size_t(idx)].q[A] = out.tcodes.back();
+      rec[size_t(idx) + 1].q[A] = out.tcodes.back();
       return;
     }
     const int32_t qh = std::clamp(pred, int32_t(0), M_ - 1);
@@ -696,7 +700,7 @@ class Walker {
       q = qh + r;
     }
     out.tcodes.push_back(uint16_t(q));
-    rec[size_t(idx)].q[A] = uint16_t(q);
+    rec[size_t(idx) + 1].q[A] = uint16_t(q);
   }
 
   std::array<uint32_t, 3> dims_;
@@ -769,7 +773,7 @@ CodeList context_decode(const Grid& grid, const Surface& s, const std::string& n
     const size_t ne = size_t(std::min<uint64_t>(s.edge_count, 3 * uint64_t(np)));
     reserve_huge(w->out.points, np);
     reserve_huge(w->out.symbols, np);
-    reserve_huge(w->rec, np);
+    reserve_huge(w->rec, np + 1);
     reserve_huge(w->out.tcodes, ne);
   }
   w->run();
