@@ -413,7 +413,8 @@ class Walker {
     } else {
       constexpr int c = C + (1 << A);
       const BlockEntry& e = k.pv[A];
-      return e.sym[c] ? int32_t(e.first + kPop8.v[e.mask & ((1u << c) - 1)]) : -1;
+      // -1 when leaf c is no point: an OR with all ones, not a branch.
+      return int32_t(e.first + kPop8.v[e.mask & ((1u << c) - 1)]) | -int32_t(e.sym[c] == 0);
     }
   }
 
@@ -441,7 +442,7 @@ class Walker {
       t[A] += 2;
       if constexpr (!((C >> B) & 1)) t[B] -= 2;
       const BlockEntry& e = blines_[B].get(bline_of(t, B));
-      far = e.coord1 == (t[B] >> 1) + 1 ? (e.sym[(C & ~(1 << A)) ^ (1 << B)] >> B) & 1 : 0;
+      far = (e.sym[(C & ~(1 << A)) ^ (1 << B)] >> B) & int(e.coord1 == (t[B] >> 1) + 1);
     }
     return (int((ls[B] >> A) ^ (ls[B] >> B)) & 1) ^ far;
   }
@@ -451,7 +452,7 @@ class Walker {
   template <int C>
   void leaf(Block& k) {
     if (!((k.ingrid >> C) & 1)) return;
-    const bool forced = C == k.last && !k.any;  // §10.1: this leaf must be a point
+    const bool forced = (C == k.last) & !k.any;  // §10.1: this leaf must be a point
     if (!forced) ++octree_bits;
     const auto pt = [&k] { return Pt{k.o[0] + (C & 1), k.o[1] + ((C >> 1) & 1), k.o[2] + ((C >> 2) & 1)}; };
     const unsigned ls[3] = {lower_sym<C, 0>(k), lower_sym<C, 1>(k), lower_sym<C, 2>(k)};
@@ -468,7 +469,8 @@ class Walker {
       if ((truth & der) != sym) fail_square(pt());
     }
     // §6.4.4: on a forced leaf with nothing set so far, its last coded bit is 1.
-    const int implied = forced && sym == 0 && coded ? 1 << (31 - __builtin_clz(unsigned(coded))) : 0;
+    static constexpr int kHighBit[8] = {0, 1, 2, 2, 4, 4, 4, 4};
+    const int implied = kHighBit[coded] & -int(forced & (sym == 0));
     if (coded & 1) sym |= code_symbol_bit<0>(ls, sym, implied, truth);
     if (coded & 2) sym |= code_symbol_bit<1>(ls, sym, implied, truth);
     if (coded & 4) sym |= code_symbol_bit<2>(ls, sym, implied, truth);
