@@ -694,12 +694,13 @@ class Walker {
       d2->set(rg);
       u = v - 1;
       if (u >= uint32_t(M_)) fail_residual(u);
-      int32_t r;
-      if (int32_t(u) <= 2 * sm)
-        r = (u & 1) ? int32_t((u + 1) >> 1) : -int32_t(u >> 1);
-      else
-        r = hi > lo ? int32_t(u) - sm : sm - int32_t(u);
-      q = qh + r;
+      // §6.4.5 step 3 with selects, not branches: u odd -> +(u + 1)/2, even
+      // -> -u/2 while u <= 2s; above, u - s on the side with room.
+      const int32_t iu = int32_t(u);
+      const int32_t in_odd = -int32_t(u & 1), inside = -int32_t(iu <= 2 * sm), up = -int32_t(hi > lo);
+      const int32_t r_in = (((iu + 1) >> 1) & in_odd) | (-(iu >> 1) & ~in_odd);
+      const int32_t r_out = ((iu - sm) & up) | ((sm - iu) & ~up);
+      q = qh + ((r_in & inside) | (r_out & ~inside));
     }
     out.tcodes.push_back(uint16_t(q));
     rec[size_t(idx) + 1].q[A] = uint16_t(q);

@@ -186,8 +186,7 @@ const Tables& tables() {
         ct.ntri[combo] = uint8_t(t.tris.size() - ct.offset[combo]);
       }
     }
-    t.tris.push_back({0, 0, 0});  // spare: polygonize reads two triangles of every case
-    t.tris.push_back({0, 0, 0});
+    for (int n = 0; n < 4; ++n) t.tris.push_back({0, 0, 0});  // spare: polygonize reads four triangles of every case
   });
   return t;
 }
@@ -333,9 +332,9 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
   // Triangles go through a raw cursor into a buffer sized from the header's
   // count (§6: T <= 4E); vector::push_back costs three times as much here.
   auto& tris = res.mesh.triangles;
-  // Two triangles' room past the end: a cell always writes two (most have
-  // one or two) and moves the cursor by its count, without a loop.
-  if (!count_only) resize_huge(tris, size_t(expected_triangles) * 3 + 6);
+  // Four triangles' room past the end: a cell always writes four (most have
+  // one to four) and moves the cursor by its count, without a loop.
+  if (!count_only) resize_huge(tris, size_t(expected_triangles) * 3 + 12);
   uint32_t* tri_out = tris.data();
   uint32_t* const tri_end = tris.data() + (count_only ? 0 : size_t(expected_triangles) * 3);
   const int tb = flip ? 2 : 1, tc = flip ? 1 : 2;
@@ -362,9 +361,9 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
       const uint32_t i = bucket[o].i(), j = bucket[o].j(), s = bucket[o].sym();
       const size_t w = j * W + i / 64;
       const uint64_t bit = uint64_t(1) << (i % 64);
-      if (s & 1) cur.X[w] |= bit;
-      if (s & 2) cur.Y[w] |= bit;
-      if (s & 4) cur.Z[w] |= bit;
+      cur.X[w] |= bit & (0 - uint64_t(s & 1));  // masks, not branches on the symbol
+      cur.Y[w] |= bit & (0 - uint64_t((s >> 1) & 1));
+      cur.Z[w] |= bit & (0 - uint64_t(s >> 2));
       ++cur.row[j + 1];
     }
     for (uint32_t j = 0; j < ny; ++j) {
@@ -449,14 +448,13 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
           // More triangles than the header says: keep counting (and checking
           // §10.4) without writing; the caller reports TriangleCount (§1.4 order).
           if (tri_end - tri_out < 3 * nt) continue;
-          const auto* t = &tab.tris[ct.offset[combo]];  // the table has two spare triangles at its end
-          tri_out[0] = at[t[0][0]][i];
-          tri_out[1] = at[t[0][tb]][i];
-          tri_out[2] = at[t[0][tc]][i];
-          tri_out[3] = at[t[1][0]][i];
-          tri_out[4] = at[t[1][tb]][i];
-          tri_out[5] = at[t[1][tc]][i];
-          for (int n = 2; n < nt; ++n) {
+          const auto* t = &tab.tris[ct.offset[combo]];  // the table has four spare triangles at its end
+          for (int n = 0; n < 4; ++n) {
+            tri_out[3 * n] = at[t[n][0]][i];
+            tri_out[3 * n + 1] = at[t[n][tb]][i];
+            tri_out[3 * n + 2] = at[t[n][tc]][i];
+          }
+          for (int n = 4; n < nt; ++n) {
             tri_out[3 * n] = at[t[n][0]][i];
             tri_out[3 * n + 1] = at[t[n][tb]][i];
             tri_out[3 * n + 2] = at[t[n][tc]][i];
