@@ -1,8 +1,10 @@
 // Codec 2, "context" (spec §6.4): round trips against codec 1 for every m,
-// golden bytes of a tiny file, and every error path of the codec-2 decoder.
+// golden bytes of a tiny file, the t-value mode of lossless real volumes, and
+// every error path of the codec-2 decoder.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include "codec/codelist.h"
@@ -118,6 +120,45 @@ TEST(Context, RoundTripEqualsDeflateForEveryM) {
   }
   EXPECT_GT(modes[0], 0) << "t-value mode 0 (prediction) never chosen";
   EXPECT_GT(modes[1], 0) << "t-value mode 1 (bit tree) never chosen";
+}
+
+// §6.4.5 mode 1 on real 8-bit volumes: the bit trees chosen by the
+// prediction learn the shape of each distribution, skew included, and at
+// m = 8 (lossless t-values) keep the frequent values that a zero background
+// makes; the residual of mode 0 does neither, so the writer picks mode 1 at
+// m = 4 and at m = 8 (with one tree for all q-values it picked mode 0 at
+// m = 4). The decoded code list is the volume's.
+TEST(Context, RealEightBitVolumesTakeThePredictedTreeMode) {
+  struct Case {
+    std::string path;
+    double iso;
+  };
+  const std::string shared = ISC_SHARED_DATA;
+  const Case cases[] = {{"/usr/share/mricron/templates/ch2.nii.gz", 30}, {shared + "/fuel.nii.gz", 50}};
+  int tested = 0;
+  for (const Case& c : cases) {
+    if (!std::ifstream(c.path)) continue;
+    const Volume vol = read_volume(c.path);
+    for (int m : {4, 8}) {
+      SCOPED_TRACE(c.path + " m=" + std::to_string(m));
+      const File f1 = encode(vol, opts(c.iso, m, Codec::Deflate));
+      const File f2 = encode(vol, opts(c.iso, m, Codec::Context));
+      const Surface& s2 = f2.surfaces[0];
+      ASSERT_GE(s2.stream[2].size(), 4u);
+      const uint32_t code = uint32_t(s2.stream[2][0]) << 24 | uint32_t(s2.stream[2][1]) << 16 |
+                            uint32_t(s2.stream[2][2]) << 8 | s2.stream[2][3];
+      EXPECT_GE(code, 0xFFFFu * 0x8000u) << "mode bit 0: the writer found mode 0 shorter";
+      const std::vector<uint8_t> bytes = write_buffer(f2);
+      const File g = read_buffer(bytes.data(), bytes.size());
+      const detail::CodeList a = detail::decode_code_list(f1.grid, f1.surfaces[0], "deflate");
+      const detail::CodeList b = detail::decode_code_list(g.grid, g.surfaces[0], "context");
+      EXPECT_EQ(b.points, a.points);
+      EXPECT_EQ(b.symbols, a.symbols);
+      EXPECT_EQ(b.tcodes, a.tcodes);
+      ++tested;
+    }
+  }
+  if (tested == 0) GTEST_SKIP() << "no real 8-bit volume present (mricron-data, ../shared/data)";
 }
 
 TEST(Context, EncodingIsDeterministicAndSmallerThanDeflate) {

@@ -514,7 +514,11 @@ def decode_context(s, g):
     st = {"bits": 0}                      # node bits of the §10.1 stream of this list
 
     mode = rd[2].bit(_ctx_models(1)[0])   # §6.4.5 t-value mode
-    tree = _ctx_models(2 << m) if mode else None
+    # §6.4.5 mode 1: nodes 1..15 per (bucket of q^, class), 16..255 per class,
+    # from 256 on (m > 8) shared
+    top = _ctx_models(16 * 27 * 16) if mode else None
+    mid = _ctx_models(27 * 256) if mode else None
+    deep = _ctx_models(1 << m) if mode and m > 8 else None
 
     def add(p, a, delta):
         r = list(p)
@@ -638,11 +642,6 @@ def decode_context(s, g):
         return True
 
     def tvalue(p, a):
-        if mode:
-            nd = 1
-            for _ in range(m):
-                nd = 2 * nd + rd[2].bit(tree[nd])
-            return nd - M
         b1, b2 = (1, 2) if a == 0 else (0, 2) if a == 1 else (0, 1)
         pa = add(p, a, -1)
         h = [None, None]
@@ -688,6 +687,13 @@ def decode_context(s, g):
                 else:
                     pred, ctx = M >> 1, 0
         qh = min(max(pred, 0), M - 1)
+        if mode:
+            z = (qh >> max(m - 4, 0)) * 27 + ctx
+            nd = 1
+            for _ in range(m):
+                model = top[z * 16 + nd] if nd < 16 else mid[ctx * 256 + nd] if nd < 256 else deep[nd]
+                nd = 2 * nd + rd[2].bit(model)
+            return nd - M
         lo, hi = qh, M - 1 - qh
         sm_ = min(lo, hi)
         k = 0

@@ -213,7 +213,9 @@ class Walker {
     if (kEncode ? in->points.empty() : plimit_ == 0) return;
     BitModel mode_model;
     tmode_ = code(2, mode_model, want_mode);
-    if (tmode_) tree_.assign(size_t(2) << m_, BitModel{});
+    // §6.4.5 mode 1: nodes 1..15 per (bucket, class), 16..255 per class, the
+    // rest (m > 8) shared.
+    if (tmode_) tree_.assign(kTopModels + size_t(kTContexts) * kMidNodes + (m_ > 8 ? size_t(1) << m_ : 0), BitModel{});
     if constexpr (kEncode) {
       node(0, Pt{0, 0, 0});
     } else {
@@ -651,15 +653,25 @@ class Walker {
         }
       }
     }
-    if (tmode_) {  // §6.4.5 mode 1: q itself, most significant bit first, in a bit tree
+    const int32_t qh = std::clamp(pred, int32_t(0), M_ - 1);
+    if (tmode_) {
+      // §6.4.5 mode 1: q itself, most significant bit first, in a bit tree:
+      // nodes 1..15 (the top four bits) in the tree of the prediction's
+      // bucket (the top four bits of q^) and class, nodes 16..255 in that of
+      // the class, the deeper ones (m > 8) shared.
+      BitModel* const top = tree_.data() + size_t((qh >> (m_ > 4 ? m_ - 4 : 0)) * kTContexts + ctx) * 16;
+      BitModel* const mid = tree_.data() + kTopModels + size_t(ctx) * kMidNodes;
+      BitModel* const deep = tree_.data() + kTopModels + size_t(kTContexts) * kMidNodes;
       uint32_t node = 1;
       const uint32_t qt = kEncode ? in->tcodes[out.tcodes.size()] : 0;
-      for (int i = m_ - 1; i >= 0; --i) node = 2 * node + uint32_t(code(2, tree_[node], int(qt >> i) & 1));
+      for (int i = m_ - 1; i >= 0; --i) {
+        BitModel& model = node < 16 ? top[node] : node < 256 ? mid[node] : deep[node];
+        node = 2 * node + uint32_t(code(2, model, int(qt >> i) & 1));
+      }
       out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
       rec[size_t(idx) + 1].q[A] = out.tcodes.back();
       return;
     }
-    const int32_t qh = std::clamp(pred, int32_t(0), M_ - 1);
     const int32_t lo = qh, hi = M_ - 1 - qh, sm = std::min(lo, hi);
     int32_t q = 0;
     uint32_t u = 0;
@@ -713,7 +725,9 @@ class Walker {
   size_t cursor_ = 0;
   uint64_t edges_ = 0;  // decoder: edges the symbols name so far
   int tmode_ = 0;
-  std::vector<BitModel> tree_;
+  std::vector<BitModel> tree_;  // mode 1 (§6.4.5): top, mid and deep nodes
+  static constexpr size_t kTopModels = size_t(16) * kTContexts * 16;  // 16 buckets x 27 classes x nodes 0..15
+  static constexpr size_t kMidNodes = 256;                            // per class: nodes 16..255 (0..15 unused)
   BlockLines blines_[3];
   static constexpr BlockEntry kNoBlock{};
   uint64_t stride_[3] = {0, 0, 0};
