@@ -213,9 +213,11 @@ class Walker {
     if (kEncode ? in->points.empty() : plimit_ == 0) return;
     BitModel mode_model;
     tmode_ = code(2, mode_model, want_mode);
-    // §6.4.5 mode 1: nodes 1..15 per (bucket, class), 16..255 per class, the
-    // rest (m > 8) shared.
-    if (tmode_) tree_.assign(kTopModels + size_t(kTContexts) * kMidNodes + (m_ > 8 ? size_t(1) << m_ : 0), BitModel{});
+    // §6.4.5 mode 1: nodes 1..15 per (bucket, class), 16..255 per class (only
+    // when m > 4), the rest (m > 8) shared.
+    if (tmode_)
+      tree_.assign(kTopModels + (m_ > 4 ? size_t(kTContexts) * kMidNodes : 0) + (m_ > 8 ? size_t(1) << m_ : 0),
+                   BitModel{});
     if constexpr (kEncode) {
       node(0, Pt{0, 0, 0});
     } else {
@@ -659,13 +661,13 @@ class Walker {
       // nodes 1..15 (the top four bits) in the tree of the prediction's
       // bucket (the top four bits of q^) and class, nodes 16..255 in that of
       // the class, the deeper ones (m > 8) shared.
-      BitModel* const top = tree_.data() + size_t((qh >> (m_ > 4 ? m_ - 4 : 0)) * kTContexts + ctx) * 16;
-      BitModel* const mid = tree_.data() + kTopModels + size_t(ctx) * kMidNodes;
-      BitModel* const deep = tree_.data() + kTopModels + size_t(kTContexts) * kMidNodes;
+      BitModel* const models = tree_.data();
+      const size_t top = size_t((qh >> (m_ > 4 ? m_ - 4 : 0)) * kTContexts + ctx) * 16;
+      const size_t mid = kTopModels + size_t(ctx) * kMidNodes, deep = kTopModels + size_t(kTContexts) * kMidNodes;
       uint32_t node = 1;
       const uint32_t qt = kEncode ? in->tcodes[out.tcodes.size()] : 0;
       for (int i = m_ - 1; i >= 0; --i) {
-        BitModel& model = node < 16 ? top[node] : node < 256 ? mid[node] : deep[node];
+        BitModel& model = models[(node < 16 ? top : node < 256 ? mid : deep) + node];
         node = 2 * node + uint32_t(code(2, model, int(qt >> i) & 1));
       }
       out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
