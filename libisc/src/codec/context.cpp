@@ -189,7 +189,8 @@ class Walker {
 
   // Encoder inputs / decoder outputs.
   const CodeList* in = nullptr;
-  RangeEncoder enc[3];
+  RangeEncoder enc[3];  // streams 0, 1 and 2 in t-value mode 0
+  RangeEncoder enc_tree;  // stream 2 in t-value mode 1 (§6.4.5); the writer keeps the shorter
   RangeDecoder* dec[3] = {nullptr, nullptr, nullptr};
   std::string name;
 
@@ -207,20 +208,25 @@ class Walker {
   std::vector<Rec> rec{Rec{{-1, -1, -1}, {0, 0, 0}, 0, 0}};
   uint64_t octree_bits = 0;  // bits the §10.1 stream of this list has
 
-  int want_mode = 0;  // encoder: t-value mode to write (§6.4.5)
-
   void run() {
     if (kEncode ? in->points.empty() : plimit_ == 0) return;
-    BitModel mode_model;
-    tmode_ = code(2, mode_model, want_mode);
     // §6.4.5 mode 1: nodes 1..15 per (bucket, class), 16..255 per class (only
     // when m > 4), the rest (m > 8) shared.
-    if (tmode_)
-      tree_.assign(kTopModels + (m_ > 4 ? size_t(kTContexts) * kMidNodes : 0) + (m_ > 8 ? size_t(1) << m_ : 0),
-                   BitModel{});
+    const size_t tree_models =
+        kTopModels + (m_ > 4 ? size_t(kTContexts) * kMidNodes : 0) + (m_ > 8 ? size_t(1) << m_ : 0);
     if constexpr (kEncode) {
+      // §6.4.7: stream 2 in both modes, in one walk (streams 0 and 1 do not
+      // depend on the mode, and the prediction is the same in both): each
+      // stream starts with its own mode bit in a fresh model.
+      BitModel mode0, mode1;
+      enc[2].encode(mode0, 0);
+      enc_tree.encode(mode1, 1);
+      tree_.assign(tree_models, BitModel{});
       node(0, Pt{0, 0, 0});
     } else {
+      BitModel mode_model;
+      tmode_ = dec[2]->decode(mode_model);
+      if (tmode_) tree_.assign(tree_models, BitModel{});
       // The decoder walks the structure (streams 0 and 1) first and then the
       // q-values (stream 2) point by point: each pass is a tighter loop, and
       // the streams are independent. The walk of §6.4.6 interleaves them, so
@@ -462,7 +468,11 @@ class Walker {
     const unsigned ls[3] = {lower_sym<C, 0>(k), lower_sym<C, 1>(k), lower_sym<C, 2>(k)};
     int truth = 0;
     if constexpr (kEncode) {
-      if (cursor_ < in->points.size() && in->points[cursor_] == pt()) truth = in->symbols[cursor_];
+      if (cursor_ < in->points.size()) {
+        const Pt& p = in->points[cursor_];
+        const Pt q = pt();  // element-wise: std::array's == is a call to memcmp here
+        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) truth = in->symbols[cursor_];
+      }
     }
     const int coded = int(k.coded >> (3 * C)) & 7, der = int(k.derived >> (3 * C)) & 7;
     int sym = 0;
@@ -656,7 +666,7 @@ class Walker {
       }
     }
     const int32_t qh = std::clamp(pred, int32_t(0), M_ - 1);
-    if (tmode_) {
+    if (kEncode || tmode_) {
       // §6.4.5 mode 1: q itself, most significant bit first, in a bit tree:
       // nodes 1..15 (the top four bits) in the tree of the prediction's
       // bucket (the top four bits of q^) and class, nodes 16..255 in that of
@@ -665,14 +675,21 @@ class Walker {
       const size_t top = size_t((qh >> (m_ > 4 ? m_ - 4 : 0)) * kTContexts + ctx) * 16;
       const size_t mid = kTopModels + size_t(ctx) * kMidNodes, deep = kTopModels + size_t(kTContexts) * kMidNodes;
       uint32_t node = 1;
-      const uint32_t qt = kEncode ? in->tcodes[out.tcodes.size()] : 0;
-      for (int i = m_ - 1; i >= 0; --i) {
-        BitModel& model = models[(node < 16 ? top : node < 256 ? mid : deep) + node];
-        node = 2 * node + uint32_t(code(2, model, int(qt >> i) & 1));
+      if constexpr (kEncode) {
+        // The encoder codes the q-value in this mode and then, below, in mode 0.
+        const uint32_t qt = in->tcodes[out.tcodes.size()];
+        for (int i = m_ - 1; i >= 0; --i) {
+          const int b = int(qt >> i) & 1;
+          enc_tree.encode(models[(node < 16 ? top : node < 256 ? mid : deep) + node], b);
+          node = 2 * node + uint32_t(b);
+        }
+      } else {
+        for (int i = m_ - 1; i >= 0; --i)
+          node = 2 * node + uint32_t(dec[2]->decode(models[(node < 16 ? top : node < 256 ? mid : deep) + node]));
+        out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
+        rec[size_t(idx) + 1].q[A] = out.tcodes.back();
+        return;
       }
-      out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
-      rec[size_t(idx) + 1].q[A] = out.tcodes.back();
-      return;
     }
     const int32_t lo = qh, hi = M_ - 1 - qh, sm = std::min(lo, hi);
     int32_t q = 0;
@@ -745,25 +762,19 @@ std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>
                                                    int tbits) {
   std::array<std::vector<uint8_t>, 3> s;
   if (list.points.empty()) return s;  // §6.4: an empty surface has empty streams
-  // §6.4.5: both t-value modes are tried; the shorter stream 2 wins, mode 0 on a tie.
-  for (int mode = 0; mode < 2; ++mode) {
-    auto w = std::make_unique<Walker<true>>(dims, tbits, uint32_t(list.points.size()), uint32_t(list.tcodes.size()),
-                                            uint64_t(list.points.size()) + list.tcodes.size());
-    w->in = &list;
-    w->want_mode = mode;
-    w->out.points.reserve(list.points.size());
-    w->out.symbols.reserve(list.points.size());
-    w->out.tcodes.reserve(list.tcodes.size());
-    w->run();
-    if (w->out.points.size() != list.points.size() || w->out.tcodes != list.tcodes)
-      throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
-    if (mode == 0) {
-      for (int k = 0; k < 3; ++k) s[k] = w->enc[k].finish();
-    } else {
-      std::vector<uint8_t> t = w->enc[2].finish();
-      if (t.size() < s[2].size()) s[2] = std::move(t);
-    }
-  }
+  // §6.4.7: stream 2 in both t-value modes; the shorter wins, mode 0 on a tie.
+  auto w = std::make_unique<Walker<true>>(dims, tbits, uint32_t(list.points.size()), uint32_t(list.tcodes.size()),
+                                          uint64_t(list.points.size()) + list.tcodes.size());
+  w->in = &list;
+  w->out.points.reserve(list.points.size());
+  w->out.symbols.reserve(list.points.size());
+  w->out.tcodes.reserve(list.tcodes.size());
+  w->run();
+  if (w->out.points.size() != list.points.size() || w->out.tcodes != list.tcodes)
+    throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
+  for (int k = 0; k < 3; ++k) s[k] = w->enc[k].finish();
+  std::vector<uint8_t> tree = w->enc_tree.finish();
+  if (tree.size() < s[2].size()) s[2] = std::move(tree);
   return s;
 }
 
