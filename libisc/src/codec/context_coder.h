@@ -62,12 +62,11 @@ class RangeEncoder {
  public:
   void encode(BitModel& m, int bit) {
     const uint32_t bound = (range_ >> 16) * m.p;
-    if (bit) {
-      low_ += bound;
-      range_ -= bound;
-    } else {
-      range_ = bound;
-    }
+    // bit 1: low += bound, range -= bound; bit 0: range = bound. Masks, as in
+    // the decoder: the bits of a q-value are as hard to predict here.
+    const uint32_t mask = 0u - uint32_t(bit);
+    low_ += bound & mask;
+    range_ = bound + ((range_ - bound - bound) & mask);
     update_model(m, bit);
     while (range_ < (1u << 24)) {
       range_ <<= 8;
