@@ -759,8 +759,9 @@ class Walker {
 }  // namespace
 
 std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>& dims, const CodeList& list,
-                                                   int tbits) {
+                                                   int tbits, uint64_t* octree_bits) {
   std::array<std::vector<uint8_t>, 3> s;
+  *octree_bits = 0;
   if (list.points.empty()) return s;  // §6.4: an empty surface has empty streams
   // §6.4.7: stream 2 in both t-value modes; the shorter wins, mode 0 on a tie.
   auto w = std::make_unique<Walker<true>>(dims, tbits, uint32_t(list.points.size()), uint32_t(list.tcodes.size()),
@@ -772,6 +773,7 @@ std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>
   w->run();
   if (w->out.points.size() != list.points.size() || w->out.tcodes != list.tcodes)
     throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
+  *octree_bits = w->octree_bits;
   for (int k = 0; k < 3; ++k) s[k] = w->enc[k].finish();
   std::vector<uint8_t> tree = w->enc_tree.finish();
   if (tree.size() < s[2].size()) s[2] = std::move(tree);

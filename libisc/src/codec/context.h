@@ -14,9 +14,11 @@ namespace isc::detail {
 
 // §6.4: the three codec-2 streams of a code list (in octree order, as the
 // encoder builds it). Throws EdgeSetInconsistent when a symbol bit breaks the
-// square rule of §6.4.4 (the list has no sign field, §10.4).
+// square rule of §6.4.4 (the list has no sign field, §10.4). *octree_bits
+// gets the number of node bits of the list's §10.1 stream (for raw_size[0],
+// §6.3), counted by the walk.
 std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>& dims, const CodeList& list,
-                                                   int tbits);
+                                                   int tbits, uint64_t* octree_bits);
 
 // §6.4: the code list of a codec-2 surface; checks every rule of §6.4 and
 // §10.1-§10.3 that applies. `name` for messages.

@@ -137,19 +137,26 @@ Surface pack_surface(const Grid& grid, const CodeList& list, double c, int tbits
   s.origin_inside = origin_inside;
   s.point_count = checked_u32(list.points.size(), "points");
   s.edge_count = checked_u32(list.tcodes.size(), "crossed edges");
-  uint64_t bits = 0;
-  std::vector<uint8_t> raw[3];
-  raw[0] = octree_encode(grid.dims, list.points, &bits);
-  raw[1] = list.symbols;
-  raw[2].reserve(list.tcodes.size() * (tbits <= 8 ? 1 : 2));
-  for (uint16_t q : list.tcodes) {
-    raw[2].push_back(uint8_t(q));
-    if (tbits > 8) raw[2].push_back(uint8_t(q >> 8));  // §10.3 u16 little-endian
-  }
-  for (int k = 0; k < 3; ++k) s.raw_size[k] = uint32_t(raw[k].size());  // §6.3, for both codecs
+  // §6.3 raw sizes, for both codecs: the §10.1 octree stream's bytes, P, and
+  // E or 2E (§10.3: u16 when m > 8).
+  s.raw_size[1] = s.point_count;
+  s.raw_size[2] = s.edge_count * (tbits <= 8 ? 1u : 2u);
   if (codec == Codec::Context) {
-    s.stream = context_encode(grid.dims, list, tbits);  // §6.4
+    // The codec-2 walk counts the §10.1 node bits itself; the stream is not built.
+    uint64_t bits = 0;
+    s.stream = context_encode(grid.dims, list, tbits, &bits);  // §6.4
+    s.raw_size[0] = uint32_t((bits + 7) / 8);
   } else {
+    uint64_t bits = 0;
+    std::vector<uint8_t> raw[3];
+    raw[0] = octree_encode(grid.dims, list.points, &bits);
+    raw[1] = list.symbols;
+    raw[2].reserve(s.raw_size[2]);
+    for (uint16_t q : list.tcodes) {
+      raw[2].push_back(uint8_t(q));
+      if (tbits > 8) raw[2].push_back(uint8_t(q >> 8));  // §10.3 u16 little-endian
+    }
+    s.raw_size[0] = uint32_t(raw[0].size());
     for (int k = 0; k < 3; ++k) s.stream[k] = deflate_stream(raw[k], level, /*filtered=*/k > 0);
   }
   return s;
