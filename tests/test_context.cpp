@@ -8,6 +8,7 @@
 #include <random>
 
 #include "codec/codelist.h"
+#include "codec/context.h"
 #include "codec/context_coder.h"
 #include "format/container.h"
 #include "mesh_checks.h"
@@ -53,6 +54,17 @@ int64_t stream_offset(const std::vector<uint8_t>& bytes, int k) {
 
 // Rewrites a file whose surface 0 was edited (streams, sizes, counts); the
 // framing (lengths, CRC) is recomputed, every other rule is left as edited.
+// §6.4.5 the t-value mode of a non-empty codec-2 surface: the first decision
+// of stream 2, with a fresh model (p = 1/2), is 1 iff the stream's first four
+// bytes, big-endian, are at least 0xFFFF * 0x8000 (§6.4.2). -1 when stream 2
+// is shorter than the 4 bytes it must have.
+int tvalue_mode(const Surface& s) {
+  const std::vector<uint8_t>& b = s.stream[2];
+  if (b.size() < 4) return -1;
+  const uint32_t code = uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | b[3];
+  return code >= 0xFFFFu * 0x8000u ? 1 : 0;
+}
+
 std::vector<uint8_t> rewrite(const File& f) { return detail::write_buffer_unchecked(f); }
 
 struct Failure {
@@ -107,12 +119,9 @@ TEST(Context, RoundTripEqualsDeflateForEveryM) {
       EXPECT_EQ(mb.positions, ma.positions);
       EXPECT_EQ(mb.triangles, ma.triangles);
       if (s2.point_count > 0) {
-        // §6.4.5 mode bit: the first decision of stream 2, p = 1/2: 1 iff the
-        // first four bytes, big-endian, are at least 0xFFFF * 0x8000.
-        ASSERT_GE(s2.stream[2].size(), 4u);
-        uint32_t code = uint32_t(s2.stream[2][0]) << 24 | uint32_t(s2.stream[2][1]) << 16 |
-                        uint32_t(s2.stream[2][2]) << 8 | s2.stream[2][3];
-        modes[code >= 0xFFFFu * 0x8000u]++;
+        const int mode = tvalue_mode(s2);
+        ASSERT_GE(mode, 0) << "stream 2 is shorter than 4 bytes";
+        modes[mode]++;
       } else {
         EXPECT_EQ(s2.stream[0].size() + s2.stream[1].size() + s2.stream[2].size(), 0u);
       }
@@ -144,10 +153,7 @@ TEST(Context, RealEightBitVolumesTakeThePredictedTreeMode) {
       const File f1 = encode(vol, opts(c.iso, m, Codec::Deflate));
       const File f2 = encode(vol, opts(c.iso, m, Codec::Context));
       const Surface& s2 = f2.surfaces[0];
-      ASSERT_GE(s2.stream[2].size(), 4u);
-      const uint32_t code = uint32_t(s2.stream[2][0]) << 24 | uint32_t(s2.stream[2][1]) << 16 |
-                            uint32_t(s2.stream[2][2]) << 8 | s2.stream[2][3];
-      EXPECT_GE(code, 0xFFFFu * 0x8000u) << "mode bit 0: the writer found mode 0 shorter";
+      EXPECT_EQ(tvalue_mode(s2), 1) << "mode bit 0: the writer found mode 0 shorter";
       const std::vector<uint8_t> bytes = write_buffer(f2);
       const File g = read_buffer(bytes.data(), bytes.size());
       const detail::CodeList a = detail::decode_code_list(f1.grid, f1.surfaces[0], "deflate");
@@ -159,6 +165,47 @@ TEST(Context, RealEightBitVolumesTakeThePredictedTreeMode) {
     }
   }
   if (tested == 0) GTEST_SKIP() << "no real 8-bit volume present (mricron-data, ../shared/data)";
+}
+
+// §6.4.7: the writer codes stream 2 in both t-value modes and keeps the
+// shorter, mode 0 on a tie. Each candidate is a valid stream 2 on its own:
+// with streams 0 and 1 it decodes to the code list, and its mode bit names its
+// mode. raw_size[0] (§6.3) comes from the walk's count of §10.1 node bits and
+// equals codec 1's.
+TEST(Context, WriterKeepsTheShorterOfBothModes) {
+  std::mt19937 rng(11);
+  int kept[2] = {0, 0};
+  for (double noise : {0.0, 6.0, 40.0})
+    for (int m : {1, 3, 4, 8, 12, 16}) {
+      SCOPED_TRACE("noise " + std::to_string(noise) + " m=" + std::to_string(m));
+      const Volume vol = blobs(23, 19, 17, rng, noise);
+      const File f1 = encode(vol, opts(128.0, m, Codec::Deflate));
+      const File f2 = encode(vol, opts(128.0, m, Codec::Context));
+      const detail::CodeList list = detail::decode_code_list(f1.grid, f1.surfaces[0], "deflate");
+      ASSERT_GT(list.points.size(), 0u);
+      const detail::ContextCandidates c = detail::context_encode_candidates(f1.grid.dims, list, m);
+      const Surface& s2 = f2.surfaces[0];
+      EXPECT_EQ(s2.stream[0], c.octree);
+      EXPECT_EQ(s2.stream[1], c.symbols);
+      const int keep = c.tvalues[1].size() < c.tvalues[0].size() ? 1 : 0;
+      EXPECT_EQ(s2.stream[2], c.tvalues[keep]);
+      EXPECT_EQ(tvalue_mode(s2), keep);
+      ++kept[keep];
+      EXPECT_EQ(s2.raw_size, f1.surfaces[0].raw_size);
+      EXPECT_EQ(uint64_t(s2.raw_size[0]), (c.octree_bits + 7) / 8);
+      for (int mode = 0; mode < 2; ++mode) {
+        Surface s = s2;
+        s.stream[2] = c.tvalues[mode];
+        EXPECT_EQ(tvalue_mode(s), mode);
+        const detail::CodeList d = detail::decode_code_list(f2.grid, s, "mode " + std::to_string(mode));
+        EXPECT_EQ(d.points, list.points);
+        EXPECT_EQ(d.symbols, list.symbols);
+        EXPECT_EQ(d.tcodes, list.tcodes);
+      }
+    }
+  // Both outcomes occur on these surfaces, so the comparison is exercised both ways.
+  EXPECT_GT(kept[0], 0);
+  EXPECT_GT(kept[1], 0);
 }
 
 TEST(Context, EncodingIsDeterministicAndSmallerThanDeflate) {

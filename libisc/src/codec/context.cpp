@@ -758,12 +758,9 @@ class Walker {
 
 }  // namespace
 
-std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>& dims, const CodeList& list,
-                                                   int tbits, uint64_t* octree_bits) {
-  std::array<std::vector<uint8_t>, 3> s;
-  *octree_bits = 0;
-  if (list.points.empty()) return s;  // §6.4: an empty surface has empty streams
-  // §6.4.7: stream 2 in both t-value modes; the shorter wins, mode 0 on a tie.
+ContextCandidates context_encode_candidates(const std::array<uint32_t, 3>& dims, const CodeList& list, int tbits) {
+  ContextCandidates c;
+  if (list.points.empty()) return c;  // §6.4: an empty surface has empty streams
   auto w = std::make_unique<Walker<true>>(dims, tbits, uint32_t(list.points.size()), uint32_t(list.tcodes.size()),
                                           uint64_t(list.points.size()) + list.tcodes.size());
   w->in = &list;
@@ -773,11 +770,21 @@ std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>
   w->run();
   if (w->out.points.size() != list.points.size() || w->out.tcodes != list.tcodes)
     throw Error(ErrorCode::InvalidArgument, "encode: code list is not in octree order (§10.1)");
-  *octree_bits = w->octree_bits;
-  for (int k = 0; k < 3; ++k) s[k] = w->enc[k].finish();
-  std::vector<uint8_t> tree = w->enc_tree.finish();
-  if (tree.size() < s[2].size()) s[2] = std::move(tree);
-  return s;
+  c.octree_bits = w->octree_bits;
+  c.octree = w->enc[0].finish();
+  c.symbols = w->enc[1].finish();
+  c.tvalues[0] = w->enc[2].finish();
+  c.tvalues[1] = w->enc_tree.finish();
+  return c;
+}
+
+std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>& dims, const CodeList& list,
+                                                   int tbits, uint64_t* octree_bits) {
+  ContextCandidates c = context_encode_candidates(dims, list, tbits);
+  *octree_bits = c.octree_bits;
+  // §6.4.7: the shorter stream 2, mode 0 on a tie.
+  const int mode = c.tvalues[1].size() < c.tvalues[0].size() ? 1 : 0;
+  return {std::move(c.octree), std::move(c.symbols), std::move(c.tvalues[mode])};
 }
 
 }  // namespace isc::detail

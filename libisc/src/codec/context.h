@@ -20,6 +20,16 @@ namespace isc::detail {
 std::array<std::vector<uint8_t>, 3> context_encode(const std::array<uint32_t, 3>& dims, const CodeList& list,
                                                    int tbits, uint64_t* octree_bits);
 
+// The writer's candidates (§6.4.7), from one walk: streams 0 and 1, stream 2
+// in t-value mode 0 and in mode 1. context_encode keeps the shorter stream 2,
+// mode 0 when both are the same length.
+struct ContextCandidates {
+  std::vector<uint8_t> octree, symbols;
+  std::vector<uint8_t> tvalues[2];  // [mode]
+  uint64_t octree_bits = 0;
+};
+ContextCandidates context_encode_candidates(const std::array<uint32_t, 3>& dims, const CodeList& list, int tbits);
+
 // §6.4: the code list of a codec-2 surface; checks every rule of §6.4 and
 // §10.1-§10.3 that applies. `name` for messages.
 CodeList context_decode(const Grid& grid, const Surface& surface, const std::string& name);
