@@ -119,6 +119,32 @@ void scan_any(const Volume& vol, double c, int m, bool close, std::vector<Entry>
   throw Error(ErrorCode::InvalidArgument, "volume has an unknown voxel type");
 }
 
+// Entries by Morton key (the keys are distinct: one entry per grid point).
+// A least-significant-digit radix sort in 11-bit digits over the bits the
+// keys use: 3·ceil(log2 n) bits for n points per axis, so two passes up to
+// 128, three up to 2048.
+void sort_by_key(std::vector<Entry>* entries) {
+  std::vector<Entry>& e = *entries;
+  uint64_t top = 0;
+  for (const Entry& x : e) top |= x.key;
+  constexpr int kDigit = 11;
+  constexpr size_t kBuckets = size_t(1) << kDigit;
+  std::vector<Entry> tmp(e.size());
+  std::vector<uint32_t> count(kBuckets);
+  for (int shift = 0; shift < 64 && (top >> shift) != 0; shift += kDigit) {
+    std::fill(count.begin(), count.end(), 0);
+    for (const Entry& x : e) ++count[(x.key >> shift) & (kBuckets - 1)];
+    uint32_t sum = 0;
+    for (uint32_t& c : count) {
+      const uint32_t n = c;
+      c = sum;
+      sum += n;
+    }
+    for (const Entry& x : e) tmp[count[(x.key >> shift) & (kBuckets - 1)]++] = x;
+    e.swap(tmp);
+  }
+}
+
 uint32_t checked_u32(size_t n, const char* what) {
   if (n > limits::kMaxEdges)
     throw Error(ErrorCode::SurfaceCounts, std::string("surface has ") + std::to_string(n) + " " + what +
@@ -169,7 +195,7 @@ Surface encode_surface(const Volume& vol, const Grid& grid, double c, const Enco
   scan_any(vol, c, opt.tbits, opt.close, &entries, &tscan, &origin_inside);
   checked_u32(tscan.size(), "crossed edges");
   // §10.1: the code list is in octree preorder, which is Morton order.
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
+  sort_by_key(&entries);
   CodeList list;
   list.points.reserve(entries.size());
   list.symbols.reserve(entries.size());
