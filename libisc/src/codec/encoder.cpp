@@ -56,49 +56,78 @@ struct Entry {
   uint8_t symbol;
 };
 
-// Coded slice K as doubles; padding points (--close, §8.3) are NaN, which is
-// outside for every isovalue and makes t NaN (quantized at the inside end).
+// §8.1 classification, one z-slice of the coded grid at a time: bit I of
+// word (J, I / 64) of `mask` is set iff grid point (I, J, K) is inside
+// (v >= c). Padding points (--close, §8.3) and NaN are outside.
 template <class T>
-void load_slice(const Volume& vol, int64_t K, int64_t o, int64_t gx, int64_t gy, std::vector<double>* out) {
-  const T* v = reinterpret_cast<const T*>(vol.data.data());
+void inside_mask(const Volume& vol, double c, int64_t K, int64_t o, int64_t gy, size_t W, std::vector<uint64_t>* mask) {
+  std::fill(mask->begin(), mask->end(), 0);
   const int64_t sx = vol.dims[0], sy = vol.dims[1], sz = vol.dims[2];
-  out->assign(size_t(gx * gy), std::nan(""));
   const int64_t k = K - o;
   if (k < 0 || k >= sz) return;
+  const T* v = reinterpret_cast<const T*>(vol.data.data());
   for (int64_t j = 0; j < sy; ++j) {
     const T* row = v + (k * sy + j) * sx;
-    double* dst = out->data() + (j + o) * gx + o;
-    for (int64_t i = 0; i < sx; ++i) dst[i] = double(row[i]);
+    uint64_t* m = mask->data() + size_t(j + o) * W;
+    for (int64_t i = 0; i < sx; ++i) {
+      const int64_t I = i + o;
+      m[I >> 6] |= uint64_t(double(row[i]) >= c) << (I & 63);
+    }
   }
+  (void)gy;
 }
 
+// §8.1-§8.2: the code-list points of the coded grid in raster order (K, J, I),
+// with their symbols and the q-values of their crossed edges. Rows are
+// classified into bitmaps, so the crossed edges of 64 points are found with a
+// few word operations and only the points with a crossing are visited.
 template <class T>
 void scan(const Volume& vol, double c, int m, bool close, std::vector<Entry>* entries, std::vector<uint16_t>* tcodes,
           bool* origin_inside) {
   const int64_t o = close ? 1 : 0;
   const int64_t gx = vol.dims[0] + 2 * o, gy = vol.dims[1] + 2 * o, gz = vol.dims[2] + 2 * o;
-  std::vector<double> cur, nxt;
-  load_slice<T>(vol, 0, o, gx, gy, &cur);
-  *origin_inside = cur[0] >= c;  // §8.1 inside iff v >= c (NaN is outside)
+  const int64_t sx = vol.dims[0], sy = vol.dims[1], sz = vol.dims[2];
+  const T* data = reinterpret_cast<const T*>(vol.data.data());
+  // The value of grid point (I, J, K) in double; NaN for a padding point.
+  const auto value = [&](int64_t I, int64_t J, int64_t K) {
+    const int64_t i = I - o, j = J - o, k = K - o;
+    if (i < 0 || j < 0 || k < 0 || i >= sx || j >= sy || k >= sz) return std::nan("");
+    return double(data[(k * sy + j) * sx + i]);
+  };
+  const size_t W = size_t(gx + 63) / 64;
+  const uint64_t last_x = (gx - 1) % 64 ? (uint64_t(1) << ((gx - 1) % 64)) - 1 : ~uint64_t(0);  // points I < gx - 1 of the last word
+  const size_t Wx = size_t(gx - 1 + 63) / 64;  // words holding points I < gx - 1
+  std::vector<uint64_t> cur(size_t(gy) * W), nxt(size_t(gy) * W);
+  inside_mask<T>(vol, c, 0, o, gy, W, &cur);
+  *origin_inside = value(0, 0, 0) >= c;  // §8.1 inside iff v >= c (NaN is outside)
   for (int64_t K = 0; K < gz; ++K) {
     const bool has_z = K + 1 < gz;
-    if (has_z) load_slice<T>(vol, K + 1, o, gx, gy, &nxt);
+    if (has_z) inside_mask<T>(vol, c, K + 1, o, gy, W, &nxt);
     for (int64_t J = 0; J < gy; ++J) {
-      const double* r0 = cur.data() + J * gx;
-      const double* ry = J + 1 < gy ? r0 + gx : nullptr;
-      const double* rz = has_z ? nxt.data() + J * gx : nullptr;
-      for (int64_t I = 0; I < gx; ++I) {
-        const double vp = r0[I];
-        const bool ip = vp >= c;
-        double vq[3] = {0, 0, 0};
-        uint8_t sym = 0;
-        if (I + 1 < gx && ((vq[0] = r0[I + 1]) >= c) != ip) sym |= 1;
-        if (ry && ((vq[1] = ry[I]) >= c) != ip) sym |= 2;
-        if (rz && ((vq[2] = rz[I]) >= c) != ip) sym |= 4;
-        if (!sym) continue;
-        entries->push_back(Entry{morton_key(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym});
-        for (int a = 0; a < 3; ++a)
-          if (sym & (1 << a)) tcodes->push_back(quantize_t((c - vp) / (vq[a] - vp), m, ip));  // §8.2
+      const uint64_t* r0 = cur.data() + size_t(J) * W;
+      const uint64_t* ry = J + 1 < gy ? r0 + W : nullptr;
+      const uint64_t* rz = has_z ? nxt.data() + size_t(J) * W : nullptr;
+      for (size_t w = 0; w < W; ++w) {
+        // Crossed +x edges: the point and the next one differ (I < gx - 1).
+        uint64_t ex = 0;
+        if (w < Wx) {
+          ex = r0[w] ^ ((r0[w] >> 1) | (w + 1 < W ? r0[w + 1] << 63 : 0));
+          if (w + 1 == Wx) ex &= last_x;
+        }
+        const uint64_t ey = ry ? r0[w] ^ ry[w] : 0;
+        const uint64_t ez = rz ? r0[w] ^ rz[w] : 0;
+        for (uint64_t any = ex | ey | ez; any; any &= any - 1) {
+          const int b = __builtin_ctzll(any);
+          const int64_t I = int64_t(w) * 64 + b;
+          const uint8_t sym = uint8_t(((ex >> b) & 1) | ((ey >> b) & 1) << 1 | ((ez >> b) & 1) << 2);
+          entries->push_back(Entry{morton_key(uint32_t(I), uint32_t(J), uint32_t(K)), uint32_t(tcodes->size()), sym});
+          const double vp = value(I, J, K);
+          const bool ip = (r0[w] >> b) & 1;
+          const double vq[3] = {sym & 1 ? value(I + 1, J, K) : 0.0, sym & 2 ? value(I, J + 1, K) : 0.0,
+                                sym & 4 ? value(I, J, K + 1) : 0.0};
+          for (int a = 0; a < 3; ++a)
+            if (sym & (1 << a)) tcodes->push_back(quantize_t((c - vp) / (vq[a] - vp), m, ip));  // §8.2
+        }
       }
     }
     std::swap(cur, nxt);
