@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include "codec/codelist.h"
 #include "codec/context.h"
@@ -58,23 +60,49 @@ struct Entry {
 
 // §8.1 classification, one z-slice of the coded grid at a time: bit I of
 // word (J, I / 64) of `mask` is set iff grid point (I, J, K) is inside
-// (v >= c). Padding points (--close, §8.3) and NaN are outside.
+// (v >= c). Padding points (--close, §8.3) and NaN are outside. For integer
+// types v >= c is v >= ceil(c) in T itself (exact: every integer value of T
+// is a double), so the comparison of a row vectorizes; 64 results are packed
+// into a word eight bytes at a time.
 template <class T>
-void inside_mask(const Volume& vol, double c, int64_t K, int64_t o, int64_t gy, size_t W, std::vector<uint64_t>* mask) {
+void inside_mask(const Volume& vol, double c, int64_t K, int64_t o, size_t W, std::vector<uint64_t>* mask) {
   std::fill(mask->begin(), mask->end(), 0);
   const int64_t sx = vol.dims[0], sy = vol.dims[1], sz = vol.dims[2];
   const int64_t k = K - o;
   if (k < 0 || k >= sz) return;
+  T t0{};
+  if constexpr (std::is_integral_v<T>) {
+    const double t = std::ceil(c);
+    if (t > double(std::numeric_limits<T>::max())) return;  // no value is inside
+    t0 = t <= double(std::numeric_limits<T>::min()) ? std::numeric_limits<T>::min() : T(t);
+  }
   const T* v = reinterpret_cast<const T*>(vol.data.data());
+  uint8_t in[64];
   for (int64_t j = 0; j < sy; ++j) {
     const T* row = v + (k * sy + j) * sx;
     uint64_t* m = mask->data() + size_t(j + o) * W;
-    for (int64_t i = 0; i < sx; ++i) {
-      const int64_t I = i + o;
-      m[I >> 6] |= uint64_t(double(row[i]) >= c) << (I & 63);
+    for (int64_t base = 0; base < sx; base += 64) {
+      const int n = int(std::min<int64_t>(64, sx - base));
+      const T* x = row + base;
+      if constexpr (std::is_integral_v<T>) {
+        for (int b = 0; b < n; ++b) in[b] = uint8_t(x[b] >= t0);
+      } else {
+        for (int b = 0; b < n; ++b) in[b] = uint8_t(double(x[b]) >= c);  // NaN: outside
+      }
+      for (int b = n; b < 64; ++b) in[b] = 0;
+      uint64_t bits = 0;
+      for (int g = 0; g < 64; g += 8) {
+        uint64_t eight;
+        std::memcpy(&eight, in + g, 8);
+        // Byte i (0 or 1) of `eight` to bit 56 + i: the products land on distinct bits, no carries.
+        bits |= ((eight * 0x0102040810204080ull) >> 56) << g;
+      }
+      // Grid point I = base + o: word base / 64, shifted by o (0 or 1).
+      const size_t w = size_t(base >> 6);
+      m[w] |= bits << o;
+      if (o && (bits >> 63)) m[w + 1] |= 1;
     }
   }
-  (void)gy;
 }
 
 // §8.1-§8.2: the code-list points of the coded grid in raster order (K, J, I),
@@ -98,11 +126,11 @@ void scan(const Volume& vol, double c, int m, bool close, std::vector<Entry>* en
   const uint64_t last_x = (gx - 1) % 64 ? (uint64_t(1) << ((gx - 1) % 64)) - 1 : ~uint64_t(0);  // points I < gx - 1 of the last word
   const size_t Wx = size_t(gx - 1 + 63) / 64;  // words holding points I < gx - 1
   std::vector<uint64_t> cur(size_t(gy) * W), nxt(size_t(gy) * W);
-  inside_mask<T>(vol, c, 0, o, gy, W, &cur);
+  inside_mask<T>(vol, c, 0, o, W, &cur);
   *origin_inside = value(0, 0, 0) >= c;  // §8.1 inside iff v >= c (NaN is outside)
   for (int64_t K = 0; K < gz; ++K) {
     const bool has_z = K + 1 < gz;
-    if (has_z) inside_mask<T>(vol, c, K + 1, o, gy, W, &nxt);
+    if (has_z) inside_mask<T>(vol, c, K + 1, o, W, &nxt);
     for (int64_t J = 0; J < gy; ++J) {
       const uint64_t* r0 = cur.data() + size_t(J) * W;
       const uint64_t* ry = J + 1 < gy ? r0 + W : nullptr;
