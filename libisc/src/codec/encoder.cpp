@@ -10,6 +10,7 @@
 
 #include "codec/codelist.h"
 #include "codec/context.h"
+#include "format/bytes.h"
 #include "format/container.h"
 #include "format/limits.h"
 
@@ -92,9 +93,10 @@ void inside_mask(const Volume& vol, double c, int64_t K, int64_t o, size_t W, st
       for (int b = n; b < 64; ++b) in[b] = 0;
       uint64_t bits = 0;
       for (int g = 0; g < 64; g += 8) {
-        uint64_t eight;
-        std::memcpy(&eight, in + g, 8);
-        // Byte i (0 or 1) of `eight` to bit 56 + i: the products land on distinct bits, no carries.
+        // in[g + i] (0 or 1) is byte i of `eight` on every host (load_u64 is
+        // little-endian); the multiply moves byte i to bit 56 + i, the
+        // products land on distinct bits, no carries.
+        const uint64_t eight = load_u64(in + g);
         bits |= ((eight * 0x0102040810204080ull) >> 56) << g;
       }
       // Grid point I = base + o: word base / 64, shifted by o (0 or 1).
