@@ -674,18 +674,18 @@ class Walker {
       BitModel* const models = tree_.data();
       const size_t top = size_t((qh >> (m_ > 4 ? m_ - 4 : 0)) * kTContexts + ctx) * 16;
       const size_t mid = kTopModels + size_t(ctx) * kMidNodes, deep = kTopModels + size_t(kTContexts) * kMidNodes;
+      const auto model = [&](uint32_t n) -> BitModel& { return models[(n < 16 ? top : n < 256 ? mid : deep) + n]; };
       uint32_t node = 1;
       if constexpr (kEncode) {
         // The encoder codes the q-value in this mode and then, below, in mode 0.
         const uint32_t qt = in->tcodes[out.tcodes.size()];
         for (int i = m_ - 1; i >= 0; --i) {
           const int b = int(qt >> i) & 1;
-          enc_tree.encode(models[(node < 16 ? top : node < 256 ? mid : deep) + node], b);
+          enc_tree.encode(model(node), b);
           node = 2 * node + uint32_t(b);
         }
       } else {
-        for (int i = m_ - 1; i >= 0; --i)
-          node = 2 * node + uint32_t(dec[2]->decode(models[(node < 16 ? top : node < 256 ? mid : deep) + node]));
+        for (int i = m_ - 1; i >= 0; --i) node = 2 * node + uint32_t(dec[2]->decode(model(node)));
         out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
         rec[size_t(idx) + 1].q[A] = out.tcodes.back();
         return;
