@@ -3,6 +3,8 @@
 // and rejection of edge sets that no sign field produces.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -208,6 +210,101 @@ TEST(Codec, NegativeDeterminantKeepsOutwardNormals) {
   Mesh m = decode(f, 0);
   EXPECT_GT(signed_volume(m), 0.0);
   EXPECT_EQ(check_closed(m).problem, "");
+}
+
+// §8.1-§8.2 and §10.1, checked against a direct reading of the rules: every
+// grid point with a crossed +x, +y or +z edge (exactly one end v >= c; NaN and
+// --close padding outside), in Morton order, with its q-values. Widths around
+// the 64-point words of the encoder's row bitmaps, with and without the
+// padding layer that shifts a row by one point, and isovalues inside, at and
+// beyond the range of the voxel type.
+template <class T>
+void expect_code_list_of_the_grid(const Volume& v, double c, int m, bool close) {
+  SCOPED_TRACE(std::string(voxel_type_name(v.type)) + " dims " + std::to_string(v.dims[0]) + "x" +
+               std::to_string(v.dims[1]) + "x" + std::to_string(v.dims[2]) + " c=" + std::to_string(c) +
+               " m=" + std::to_string(m) + (close ? " --close" : ""));
+  const int64_t o = close ? 1 : 0;
+  const int64_t gx = v.dims[0] + 2 * o, gy = v.dims[1] + 2 * o, gz = v.dims[2] + 2 * o;
+  const T* d = reinterpret_cast<const T*>(v.data.data());
+  auto val = [&](int64_t I, int64_t J, int64_t K) {
+    const int64_t i = I - o, j = J - o, k = K - o;
+    if (i < 0 || j < 0 || k < 0 || i >= v.dims[0] || j >= v.dims[1] || k >= v.dims[2]) return std::nan("");
+    return double(d[(k * v.dims[1] + j) * v.dims[0] + i]);
+  };
+  auto key = [](uint32_t i, uint32_t j, uint32_t k) {
+    uint64_t r = 0;
+    for (int b = 0; b < 16; ++b)
+      r |= uint64_t((i >> b) & 1) << (3 * b) | uint64_t((j >> b) & 1) << (3 * b + 1) | uint64_t((k >> b) & 1) << (3 * b + 2);
+    return r;
+  };
+  struct P {
+    uint64_t key;
+    std::array<uint32_t, 3> p;
+    uint8_t sym;
+    std::vector<uint16_t> q;
+  };
+  std::vector<P> want;
+  const double levels = double(1 << m);
+  for (int64_t K = 0; K < gz; ++K)
+    for (int64_t J = 0; J < gy; ++J)
+      for (int64_t I = 0; I < gx; ++I) {
+        const double a = val(I, J, K);
+        const bool in = a >= c;
+        P pt{key(uint32_t(I), uint32_t(J), uint32_t(K)), {uint32_t(I), uint32_t(J), uint32_t(K)}, 0, {}};
+        const int64_t nb[3][3] = {{I + 1, J, K}, {I, J + 1, K}, {I, J, K + 1}};
+        const int64_t lim[3] = {gx, gy, gz};
+        for (int ax = 0; ax < 3; ++ax) {
+          if (nb[ax][ax] >= lim[ax]) continue;
+          const double b = val(nb[ax][0], nb[ax][1], nb[ax][2]);
+          if ((b >= c) == in) continue;
+          pt.sym |= uint8_t(1 << ax);
+          const double t = (c - a) / (b - a);
+          double q = std::isnan(t) ? (in ? 0 : levels - 1) : std::floor(std::max(t, 0.0) * levels);
+          pt.q.push_back(uint16_t(std::min(q, levels - 1)));
+        }
+        if (pt.sym) want.push_back(pt);
+      }
+  std::sort(want.begin(), want.end(), [](const P& x, const P& y) { return x.key < y.key; });
+  EncodeOptions op = opts({c}, m, close);
+  op.codec = Codec::Deflate;  // the code list as stored, unmodelled
+  const File f = encode(v, op);
+  ASSERT_EQ(f.surfaces.size(), 1u);
+  EXPECT_EQ(f.surfaces[0].origin_inside, val(0, 0, 0) >= c);
+  const detail::CodeList got = detail::decode_code_list(f.grid, f.surfaces[0], "test");
+  ASSERT_EQ(got.points.size(), want.size());
+  std::vector<uint16_t> wq;
+  for (size_t n = 0; n < want.size(); ++n) {
+    EXPECT_EQ(got.points[n], want[n].p) << "point " << n;
+    EXPECT_EQ(got.symbols[n], want[n].sym) << "point " << n;
+    wq.insert(wq.end(), want[n].q.begin(), want[n].q.end());
+  }
+  EXPECT_EQ(got.tcodes, wq);
+}
+
+TEST(Codec, CodeListIsTheClassifiedGrid) {
+  std::mt19937 rng(23);
+  for (uint32_t nx : {2u, 62u, 63u, 64u, 65u, 127u, 129u})
+    for (bool close : {false, true}) {
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      // A smooth field plus noise, so that rows have runs of inside and outside points.
+      const auto field = [&](uint32_t i, uint32_t j, uint32_t k) {
+        return 100.0 * std::sin(0.21 * i + 0.5 * j) * std::cos(0.37 * k) + 20.0 * u(rng);
+      };
+      const Volume u8 = make_volume<uint8_t>(nx, 5, 4, VoxelType::U8, [&](uint32_t i, uint32_t j, uint32_t k) {
+        return std::clamp(128.0 + field(i, j, k), 0.0, 255.0);
+      });
+      for (double c : {127.5, 128.0, 0.0, 255.0, 255.5, -3.0}) expect_code_list_of_the_grid<uint8_t>(u8, c, 8, close);
+      const Volume i16 = make_volume<int16_t>(nx, 4, 3, VoxelType::I16, [&](uint32_t i, uint32_t j, uint32_t k) {
+        return std::clamp(300.0 * field(i, j, k), -32768.0, 32767.0);
+      });
+      for (double c : {0.0, -0.5, 32767.0, -32768.0, 40000.0}) expect_code_list_of_the_grid<int16_t>(i16, c, 16, close);
+      Volume f32 = make_volume<float>(nx, 4, 3, VoxelType::F32, [&](uint32_t i, uint32_t j, uint32_t k) {
+        return field(i, j, k);
+      });
+      float* fp = reinterpret_cast<float*>(f32.data.data());
+      for (size_t n = 0; n < size_t(nx) * 12; n += 7) fp[n] = std::nanf("");
+      for (double c : {0.0, 12.25}) expect_code_list_of_the_grid<float>(f32, c, 4, close);
+    }
 }
 
 TEST(Codec, AllVoxelTypesGiveTheSameSurface) {

@@ -52,8 +52,6 @@ int64_t stream_offset(const std::vector<uint8_t>& bytes, int k) {
   return f.surfaces[0].stream_offset[k];
 }
 
-// Rewrites a file whose surface 0 was edited (streams, sizes, counts); the
-// framing (lengths, CRC) is recomputed, every other rule is left as edited.
 // §6.4.5 the t-value mode of a non-empty codec-2 surface: the first decision
 // of stream 2, with a fresh model (p = 1/2), is 1 iff the stream's first four
 // bytes, big-endian, are at least 0xFFFF * 0x8000 (§6.4.2). -1 when stream 2
@@ -65,6 +63,8 @@ int tvalue_mode(const Surface& s) {
   return code >= 0xFFFFu * 0x8000u ? 1 : 0;
 }
 
+// Rewrites a file whose surface 0 was edited (streams, sizes, counts); the
+// framing (lengths, CRC) is recomputed, every other rule is left as edited.
 std::vector<uint8_t> rewrite(const File& f) { return detail::write_buffer_unchecked(f); }
 
 struct Failure {
