@@ -1548,12 +1548,14 @@ std::vector<uint8_t> canonical_mesh_bytes(const Mesh& m) {
 
 // ---- Codec 2, "context" (spec §6.4): valid and invalid vectors ----
 
-File codec2_encode(const Volume& v, std::vector<double> iso, int m = 4, bool close = false) {
+// Stream 2 by prediction (§6.4.5) unless `values` (§6.4.8 voxel values when shorter).
+File codec2_encode(const Volume& v, std::vector<double> iso, int m = 4, bool close = false, bool values = false) {
   EncodeOptions o;
   o.isovalues = std::move(iso);
   o.tbits = m;
   o.close = close;
   o.codec = Codec::Context;
+  o.voxel_values = values;
   return encode(v, o);
 }
 

@@ -18,12 +18,15 @@ namespace {
 
 using test::make_volume;
 
+// Stream 2 by prediction only (§6.4.5): these tests are about modes 0 and 1;
+// tests/test_voxel_values.cpp covers §6.4.8.
 EncodeOptions opts(double iso, int tbits, Codec codec, bool close = false) {
   EncodeOptions o;
   o.isovalues = {iso};
   o.tbits = tbits;
   o.codec = codec;
   o.close = close;
+  o.voxel_values = false;
   return o;
 }
 

@@ -105,6 +105,7 @@ struct EncodeArgs {
   int tbits = 8;
   std::string codec = "context";  // isc::kDefaultCodec
   bool close = false;
+  bool no_voxel_values = false;
   std::vector<uint32_t> raw_dims;
   std::string raw_type;
   std::vector<double> raw_spacing;

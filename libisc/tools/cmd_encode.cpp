@@ -89,6 +89,7 @@ int run_encode(const EncodeArgs& a) {
   options.tbits = a.tbits;
   options.codec = codec;
   options.close = a.close;
+  options.voxel_values = !a.no_voxel_values;
   add_meta(options, "source", basename_of(a.input));
   add_meta(options, "modality", volume.modality);
   add_meta(options, "description", volume.description);

@@ -93,6 +93,7 @@ int run_info(const InfoArgs& a) {
       sj["isovalue"] = s.isovalue;
       sj["tbits"] = s.tbits;
       sj["codec"] = codec_name(s.codec);
+      sj["voxel_values"] = s.voxel_values;  // §6.4.8: stream 2 holds the end points' voxel values
       sj["lossless_setting"] = tbits_reach_voxel_depth(g.voxel_type, s.tbits);
       sj["origin_inside"] = s.origin_inside;
       sj["points"] = s.point_count;
@@ -145,7 +146,8 @@ int run_info(const InfoArgs& a) {
     const Surface& s = file.surfaces[i];
     const uint64_t bytes = s.chunk_bytes();
     std::printf("\nsurface %zu\n", i);
-    std::printf("  isovalue   %s, m=%d, codec %s\n", shortest(s.isovalue).c_str(), s.tbits, codec_name(s.codec));
+    std::printf("  isovalue   %s, m=%d, codec %s%s\n", shortest(s.isovalue).c_str(), s.tbits, codec_name(s.codec),
+                s.voxel_values ? ", t-values as voxel values (§6.4.8)" : "");
     std::printf("  accuracy   %s\n", lossless_text(g, s).c_str());
     std::printf("  counts     %u points, %u crossed edges (= edge vertices), %u triangles\n", s.point_count,
                 s.edge_count, s.triangle_count);

@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   encode->add_option("--codec", enc.codec, "Stream codec: deflate (id 1) or context (id 2, spec §6.4)")->capture_default_str();
   encode->add_flag("--close", enc.close, "Pad the volume with one outside layer so that surfaces are closed (§8.3)");
+  encode->add_flag("--no-voxel-values", enc.no_voxel_values,
+                   "Codec context: code the t-values only by prediction, never as the voxel values at the edge ends (§6.4.8)");
   CLI::Option* raw_dims = encode->add_option("--raw-dims", enc.raw_dims, "Read INPUT as raw voxels of these sizes")
                               ->delimiter(',')
                               ->expected(3)

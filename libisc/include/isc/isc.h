@@ -56,6 +56,7 @@ struct Surface {
   int tbits = 8;            // m, 1..16
   Codec codec = Codec::Deflate;
   bool origin_inside = false;  // §6.2 orientation bit: v(0,0,0) >= isovalue
+  bool voxel_values = false;   // §6.4.8: codec 2 stream 2 holds the end points' voxel values
   uint32_t point_count = 0;    // code-list points
   uint32_t edge_count = 0;     // crossed edges = decoded vertices (§11)
   uint32_t triangle_count = 0; // decoded triangles
@@ -106,6 +107,9 @@ struct EncodeOptions {
   Codec codec = kDefaultCodec;    // §6: deflate (1) or context (2)
   bool close = false;             // pad with one layer below every isovalue
   int deflate_level = 9;          // zlib level 1..9 (codec 1 only)
+  // Codec 2 with voxels of at most 16 bits: also code stream 2 as the voxel
+  // values at the ends of the crossed edges (§6.4.8) and keep it when shorter.
+  bool voxel_values = true;
   std::vector<std::pair<std::string, std::string>> metadata;
 };
 File encode(const Volume& volume, const EncodeOptions& options);

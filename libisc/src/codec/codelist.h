@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "isc/isc.h"
@@ -40,9 +41,14 @@ std::vector<std::array<uint32_t, 3>> octree_decode(const std::array<uint32_t, 3>
 std::vector<uint8_t> deflate_stream(const std::vector<uint8_t>& raw, int level, bool filtered);
 std::vector<uint8_t> inflate_stream(const std::vector<uint8_t>& comp, uint32_t raw_size, const std::string& what);
 
+// The source value at coded grid point (i, j, k) (never asked for a padding point).
+using VoxelValueFn = std::function<double(uint32_t i, uint32_t j, uint32_t k)>;
+
 // The surface of a code list: streams compressed, triangle_count left 0.
+// With `values` (codec 2, the source at hand), stream 2 also in voxel values
+// (§6.4.8), kept when it is shorter (§6.4.7).
 Surface pack_surface(const Grid& grid, const CodeList& list, double isovalue, int tbits, bool origin_inside, int level,
-                     Codec codec = kDefaultCodec);
+                     Codec codec = kDefaultCodec, const VoxelValueFn* values = nullptr);
 
 // §10: all three streams of a surface into a code list (checks §10.1-§10.3).
 CodeList decode_code_list(const Grid& grid, const Surface& surface, const std::string& name);

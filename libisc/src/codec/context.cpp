@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "codec/context_coder.h"
+#include "codec/voxel_values.h"
 #include "util/huge_pages.h"
 
 namespace isc::detail {
@@ -207,6 +208,7 @@ class Walker {
   };
   std::vector<Rec> rec{Rec{{-1, -1, -1}, {0, 0, 0}, 0, 0}};
   uint64_t octree_bits = 0;  // bits the §10.1 stream of this list has
+  uint64_t edges() const { return edges_; }  // decoder: edges the symbols name
 
   void run() {
     if (kEncode ? in->points.empty() : plimit_ == 0) return;
@@ -224,6 +226,10 @@ class Walker {
       tree_.assign(tree_models, BitModel{});
       node(0, Pt{0, 0, 0});
     } else {
+      if (!dec[2]) {  // §6.4.8: stream 2 holds voxel values, decoded after the walk
+        node(0, Pt{0, 0, 0});
+        return;
+      }
       BitModel mode_model;
       tmode_ = dec[2]->decode(mode_model);
       if (tmode_) tree_.assign(tree_models, BitModel{});
@@ -801,7 +807,7 @@ CodeList context_decode(const Grid& grid, const Surface& s, const std::string& n
                                            uint64_t(s.stream[0].size()) + s.stream[1].size() + s.stream[2].size());
   w->dec[0] = &d0;
   w->dec[1] = &d1;
-  w->dec[2] = &d2;
+  w->dec[2] = s.voxel_values ? nullptr : &d2;  // §6.4.8: after the walk
   w->name = name;
   // Not reserved from the counts alone: a short stream can name many points,
   // so memory follows the input (§6.4.6). Real surfaces take over 4 bits per
@@ -821,9 +827,9 @@ CodeList context_decode(const Grid& grid, const Surface& s, const std::string& n
                 name + ": codec-2 streams yield " + std::to_string(w->out.points.size()) +
                     " points, point_count says " + std::to_string(s.point_count) + " (§6.4, §10.1)",
                 d1.offset());
-  if (w->out.tcodes.size() != s.edge_count)
+  if (w->edges() != s.edge_count)
     throw Error(ErrorCode::SurfaceCounts,
-                name + ": symbols name " + std::to_string(w->out.tcodes.size()) + " crossed edges, edge_count says " +
+                name + ": symbols name " + std::to_string(w->edges()) + " crossed edges, edge_count says " +
                     std::to_string(s.edge_count) + " (§6.4, §10.2)",
                 d1.offset());
   const uint64_t need = (w->octree_bits + 7) / 8;
@@ -835,6 +841,12 @@ CodeList context_decode(const Grid& grid, const Surface& s, const std::string& n
                 s.stream_offset[0] < 0 ? -1 : s.stream_offset[0] - 24);
   d0.finish();
   d1.finish();
+  if (s.voxel_values) {
+    CodeList list = std::move(w->out);
+    w.reset();
+    voxel_values_decode(grid, s, d2, &list);  // §6.4.8, then its §6.4.2 rule 3
+    return list;
+  }
   d2.finish();
   return std::move(w->out);
 }

@@ -10,6 +10,7 @@
 
 #include "codec/codelist.h"
 #include "codec/context.h"
+#include "codec/voxel_values.h"
 #include "format/bytes.h"
 #include "format/container.h"
 #include "format/limits.h"
@@ -214,7 +215,7 @@ uint32_t checked_u32(size_t n, const char* what) {
 }  // namespace
 
 Surface pack_surface(const Grid& grid, const CodeList& list, double c, int tbits, bool origin_inside, int level,
-                     Codec codec) {
+                     Codec codec, const VoxelValueFn* values) {
   Surface s;
   s.isovalue = c;
   s.tbits = tbits;
@@ -231,6 +232,14 @@ Surface pack_surface(const Grid& grid, const CodeList& list, double c, int tbits
     uint64_t bits = 0;
     s.stream = context_encode(grid.dims, list, tbits, &bits);  // §6.4
     s.raw_size[0] = uint32_t((bits + 7) / 8);
+    if (values) {
+      // §6.4.7: voxel values when they are shorter than the shorter of modes 0 and 1.
+      std::vector<uint8_t> vv = voxel_values_encode(grid, list, c, tbits, origin_inside, *values);
+      if (!vv.empty() && vv.size() < s.stream[2].size()) {
+        s.stream[2] = std::move(vv);
+        s.voxel_values = true;
+      }
+    }
   } else {
     uint64_t bits = 0;
     std::vector<uint8_t> raw[3];
@@ -270,7 +279,17 @@ Surface encode_surface(const Volume& vol, const Grid& grid, double c, const Enco
   tscan.clear();
   tscan.shrink_to_fit();
 
-  Surface s = pack_surface(grid, list, c, opt.tbits, origin_inside, opt.deflate_level, opt.codec);
+  // §6.4.8: voxel values need integer voxels within 2^16 of c (types of at most 16 bits).
+  const VoxelType t = vol.type;
+  const bool small_int = t == VoxelType::U8 || t == VoxelType::I8 || t == VoxelType::U16 || t == VoxelType::I16;
+  const int64_t o = opt.close ? 1 : 0;
+  const size_t sx = vol.dims[0], sy = vol.dims[1];
+  const VoxelValueFn values = [&vol, o, sx, sy](uint32_t i, uint32_t j, uint32_t k) {
+    return vol.value(size_t(i - o) + sx * (size_t(j - o) + sy * size_t(k - o)));
+  };
+  const bool use_values = opt.voxel_values && small_int && opt.codec == Codec::Context && std::fabs(c) <= kVoxelValueMaxIsovalue;
+  Surface s = pack_surface(grid, list, c, opt.tbits, origin_inside, opt.deflate_level, opt.codec,
+                           use_values ? &values : nullptr);
   PolygonizeResult pr = polygonize(grid, list, origin_inside, opt.tbits, /*count_only=*/true, 0, "encoder");
   if (pr.triangles > 4ull * s.edge_count)
     throw Error(ErrorCode::TriangleCount, "encoder produced more triangles than §6 allows");

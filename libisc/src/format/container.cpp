@@ -127,8 +127,15 @@ Surface parse_surface(const uint8_t* p, size_t n, const Grid& g, const std::stri
     fail(ErrorCode::UnsupportedCodec, name, off + 9,
          "SURF field codec = " + std::to_string(codec) + " is not a defined codec (1 deflate, 2 context) (§6)");
   s.codec = Codec(codec);
-  if (p[10] & 0xFE) fail(ErrorCode::SurfaceReserved, name, off + 10, "SURF field surface_flags has reserved bits set (§6)");
+  if (p[10] & 0xFC) fail(ErrorCode::SurfaceReserved, name, off + 10, "SURF field surface_flags has reserved bits set (§6)");
   s.origin_inside = p[10] & 1;
+  s.voxel_values = (p[10] >> 1) & 1;
+  if (s.voxel_values && s.codec != Codec::Context)  // §6 rule 5
+    fail(ErrorCode::SurfaceReserved, name, off + 10,
+         "SURF field surface_flags sets voxel_values (bit 1), which only codec 2 defines (§6, §6.4.8)");
+  if (s.voxel_values && !(std::fabs(s.isovalue) <= 2147483648.0))  // §6 rule 5
+    fail(ErrorCode::SurfaceIsovalue, name, off,
+         "SURF isovalue is beyond 2^31 in magnitude, which voxel_values (surface_flags bit 1) does not allow (§6, §6.4.8)");
   if (p[11] != 0)
     fail(ErrorCode::SurfaceReserved, name, off + 11,
          "SURF field layout = " + std::to_string(p[11]) + " is reserved; version 1.0 defines only 0 (§6)");
@@ -427,7 +434,7 @@ std::vector<uint8_t> serialize(const File& file) {
     c.f64(s.isovalue);
     c.u8(uint8_t(s.tbits));
     c.u8(uint8_t(s.codec));
-    c.u8(s.origin_inside ? 1 : 0);
+    c.u8(uint8_t((s.origin_inside ? 1 : 0) | (s.voxel_values ? 2 : 0)));
     c.u8(0);
     c.u32(s.point_count);
     c.u32(s.edge_count);

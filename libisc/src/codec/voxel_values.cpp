@@ -1,0 +1,316 @@
+// §6.4.8 codec 2, stream 2 as voxel values. The end points of the crossed
+// edges are visited in raster order (z, then y, then x), one z-slice at a
+// time, as §10.4 derives the signs; each value is coded as its distance from
+// the isovalue on its own side, with contexts from the values of its lower
+// neighbours along x, y and z. Memory: two slices of bitmaps (O(nx*ny/64)
+// words each) plus O(surface), as in polygonization.
+#include "codec/voxel_values.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "codec/context_coder.h"
+
+namespace isc::detail {
+namespace {
+
+constexpr int kMaxVK = 16;                 // u = d + 1 <= 2^16 + ... : k in 0..16
+constexpr int kSideContexts = 97;          // §6.4.8 context classes per side
+constexpr int kVContexts = 2 * kSideContexts;
+
+inline uint64_t prefix_xor(uint64_t x) {
+  x ^= x << 1;
+  x ^= x << 2;
+  x ^= x << 4;
+  x ^= x << 8;
+  x ^= x << 16;
+  x ^= x << 32;
+  return x;
+}
+
+inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
+
+// §6.4.8 half-octave bucket of a mean distance: 0, 1, then two per octave, at most 31.
+inline int half_octave(uint64_t x) {
+  if (x < 2) return int(x);
+  const int b = bit_length(x);
+  return std::min(2 * (b - 1) + int((x >> (b - 2)) & 1), 31);
+}
+
+struct SlicePt {
+  uint32_t i, j, v, sym;  // coordinates in the slice, first vertex (§10.3), symbol
+};
+
+struct VSlice {
+  uint32_t k = 0;
+  std::vector<uint64_t> X, Y, Z, S, End;  // ny rows of W words
+  std::vector<uint32_t> rank;             // end points before each word
+  std::vector<uint32_t> d;                // distance of each end point, raster order
+  std::vector<SlicePt> pts;
+};
+
+template <bool kEncode>
+class Sweep {
+ public:
+  Sweep(const Grid& grid, const CodeList& list, double c, int tbits, bool origin_inside)
+      : list_(list),
+        nx_(grid.dims[0]),
+        ny_(grid.dims[1]),
+        nz_(grid.dims[2]),
+        W_((size_t(grid.dims[0]) + 63) / 64),
+        padded_(grid.padded),
+        c_(c),
+        ceil_c_(int64_t(std::ceil(c))),
+        m_(tbits),
+        origin_inside_(origin_inside) {}
+
+  RangeEncoder enc;
+  RangeDecoder* dec = nullptr;
+  const VoxelValueFn* value = nullptr;
+  bool eligible = true;      // encoder: every end value is an integer below 2^16 from c
+  std::vector<uint16_t> q;   // per crossed edge, vertex order
+
+  void run() {
+    const size_t P = list_.points.size();
+    std::vector<uint32_t> start(size_t(nz_) + 1, 0);
+    for (size_t p = 0; p < P; ++p) ++start[list_.points[p][2] + 1];
+    for (uint32_t k = 0; k < nz_; ++k) start[k + 1] += start[k];
+    std::vector<SlicePt> bucket(P);
+    {
+      std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+      uint32_t v = 0;
+      for (size_t p = 0; p < P; ++p) {
+        const auto& pt = list_.points[p];
+        const uint32_t sym = list_.symbols[p] & 7u;
+        bucket[fill[pt[2]]++] = SlicePt{pt[0], pt[1], v, sym};
+        v += (sym & 1) + ((sym >> 1) & 1) + (sym >> 2);
+      }
+      q.assign(v, 0);
+    }
+    for (VSlice& s : sl_) {
+      for (auto* b : {&s.X, &s.Y, &s.Z, &s.S, &s.End}) b->assign(size_t(ny_) * W_, 0);
+      s.rank.assign(size_t(ny_) * W_ + 1, 0);
+    }
+    VSlice* cur = &sl_[0];
+    VSlice* prev = &sl_[1];
+    bool have_prev = false, prev_empty = false;
+    for (uint32_t k = 0; k < nz_; ++k) {
+      // As in §11's sweep: a slice without points after one without points
+      // has no end point and the signs of the one before.
+      const bool empty = start[k] == start[k + 1];
+      if (k > 0 && empty && prev_empty) continue;
+      prev_empty = empty;
+      std::swap(cur, prev);
+      load(*cur, k, bucket.data() + start[k], bucket.data() + start[k + 1]);
+      signs(*cur, have_prev ? prev : nullptr);
+      const VSlice* below = have_prev && prev->k + 1 == k ? prev : nullptr;
+      ends(*cur, below);
+      values(*cur, below);
+      if (!eligible) return;
+      crossings(*cur, below);
+      have_prev = true;
+    }
+  }
+
+ private:
+  void load(VSlice& s, uint32_t k, const SlicePt* b, const SlicePt* e) {
+    s.k = k;
+    std::fill(s.X.begin(), s.X.end(), 0);
+    std::fill(s.Y.begin(), s.Y.end(), 0);
+    std::fill(s.Z.begin(), s.Z.end(), 0);
+    s.pts.assign(b, e);
+    for (const SlicePt& p : s.pts) {
+      const size_t w = p.j * W_ + p.i / 64;
+      const uint64_t bit = uint64_t(1) << (p.i % 64);
+      if (p.sym & 1) s.X[w] |= bit;
+      if (p.sym & 2) s.Y[w] |= bit;
+      if (p.sym & 4) s.Z[w] |= bit;
+    }
+  }
+
+  // §10.4 signs: column 0 from the slice below (or the origin), rows from the x-edges.
+  void signs(VSlice& s, const VSlice* prev) const {
+    const uint64_t last = (nx_ % 64) ? ((uint64_t(1) << (nx_ % 64)) - 1) : ~uint64_t(0);
+    for (uint32_t j = 0; j < ny_; ++j) {
+      uint64_t carry;
+      if (!prev)
+        carry = j == 0 ? (origin_inside_ ? 1 : 0) : ((s.S[(j - 1) * W_] ^ s.Y[(j - 1) * W_]) & 1);
+      else
+        carry = (prev->S[j * W_] ^ prev->Z[j * W_]) & 1;
+      for (size_t w = 0; w < W_; ++w) {
+        const uint64_t px = prefix_xor(s.X[j * W_ + w]);
+        uint64_t v = (px << 1) ^ (carry ? ~uint64_t(0) : 0);
+        if (w + 1 == W_) v &= last;
+        s.S[j * W_ + w] = v;
+        carry ^= px >> 63;
+      }
+    }
+  }
+
+  // §6.4.8: the end points of the crossed edges in slice s (less padding points).
+  void ends(VSlice& s, const VSlice* below) const {
+    const uint64_t last = (nx_ % 64) ? ((uint64_t(1) << (nx_ % 64)) - 1) : ~uint64_t(0);
+    for (uint32_t j = 0; j < ny_; ++j)
+      for (size_t w = 0; w < W_; ++w) {
+        const size_t at = j * W_ + w;
+        uint64_t e = s.X[at] | (s.X[at] << 1) | (w > 0 ? s.X[at - 1] >> 63 : 0) | s.Y[at] | s.Z[at];
+        if (j > 0) e |= s.Y[at - W_];
+        if (below) e |= below->Z[at];
+        if (w + 1 == W_) e &= last;
+        if (padded_) {
+          if (s.k == 0 || s.k + 1 == nz_ || j == 0 || j + 1 == ny_) e = 0;
+          if (w == 0) e &= ~uint64_t(1);
+          if (w + 1 == W_) e &= ~(uint64_t(1) << ((nx_ - 1) % 64));
+        }
+        s.End[at] = e;
+      }
+    uint32_t n = 0;
+    for (size_t at = 0; at < s.End.size(); ++at) {
+      s.rank[at] = n;
+      n += uint32_t(__builtin_popcountll(s.End[at]));
+    }
+    s.rank[s.End.size()] = n;
+    s.d.assign(n, 0);
+  }
+
+  static bool end_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) {
+    return (s.End[j * W + i / 64] >> (i % 64)) & 1;
+  }
+  static bool sign_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) { return (s.S[j * W + i / 64] >> (i % 64)) & 1; }
+  static uint32_t d_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) {
+    const size_t at = j * W + i / 64;
+    return s.d[s.rank[at] + uint32_t(__builtin_popcountll(s.End[at] & ((uint64_t(1) << (i % 64)) - 1)))];
+  }
+
+  // §6.4.8: the distances of the end points of slice s, in raster order.
+  void values(VSlice& s, const VSlice* below) {
+    uint32_t n = 0;
+    for (uint32_t j = 0; j < ny_; ++j)
+      for (size_t w = 0; w < W_; ++w)
+        for (uint64_t e = s.End[j * W_ + w]; e; e &= e - 1, ++n) {
+          const uint32_t i = uint32_t(w * 64 + __builtin_ctzll(e));
+          const bool side = sign_at(s, W_, i, j);
+          // The lower neighbours along x, y, z that are end points.
+          uint64_t same = 0, other = 0;
+          int ns = 0, no = 0;
+          const auto add = [&](bool nside, uint32_t nd) {
+            if (nside == side) same += nd, ++ns;
+            else other += nd, ++no;
+          };
+          if (i > 0 && end_at(s, W_, i - 1, j)) add(sign_at(s, W_, i - 1, j), s.d[n - 1]);
+          if (j > 0 && end_at(s, W_, i, j - 1)) add(sign_at(s, W_, i, j - 1), d_at(s, W_, i, j - 1));
+          if (below && end_at(*below, W_, i, j)) add(sign_at(*below, W_, i, j), d_at(*below, W_, i, j));
+          const int cls = ns ? 1 + (ns >= 2 ? 32 : 0) + half_octave(same / uint64_t(ns))
+                             : no ? 65 + half_octave(other / uint64_t(no)) : 0;
+          const int ctx = (side ? kSideContexts : 0) + cls;
+          uint32_t d = 0;
+          if constexpr (kEncode) {
+            const double v = (*value)(i, j, s.k);
+            // §10.4's sign is the volume's (the encoder's edge set is consistent).
+            if ((v >= c_) != side) throw std::logic_error("voxel values: sign field differs from the volume");
+            const double dd = side ? v - double(ceil_c_) : double(ceil_c_) - 1 - v;
+            if (!(dd >= 0 && dd < 65536.0) || dd != std::floor(dd)) {
+              eligible = false;
+              return;
+            }
+            d = uint32_t(dd);
+          }
+          s.d[n] = code_distance(ctx, d);
+        }
+  }
+
+  // §6.4.8 binarization: u = d + 1 = 2^k + f; k in unary (no stop bit at 16),
+  // then the bits of f, the first two in a tree per (class, k), the rest per (k, bit).
+  uint32_t code_distance(int ctx, uint32_t d) {
+    const auto bit = [&](BitModel& model, int truth) {
+      if constexpr (kEncode) {
+        enc.encode(model, truth);
+        return truth;
+      } else {
+        (void)truth;
+        return dec->decode(model);
+      }
+    };
+    const uint32_t u = d + 1;
+    const int kt = bit_length(u) - 1;
+    BitModel* const vk = vk_ + ctx * (kMaxVK + 1);
+    int k = 0;
+    while (k < kMaxVK && bit(vk[k], kt > k)) ++k;
+    BitModel* const vt = vt_ + (ctx * (kMaxVK + 1) + k) * 4;
+    uint32_t r = 1;
+    for (int i = k - 1; i >= 0; --i) {
+      const int top = k - 1 - i;
+      BitModel& model = top == 0 ? vt[1] : top == 1 ? vt[2 + (r & 1)] : vr_[k * 16 + i];
+      r = (r << 1) | uint32_t(bit(model, int(u >> i) & 1));
+    }
+    return r - 1;
+  }
+
+  // The value of an end point as a double (exact: |c| <= 2^31, d < 2^17).
+  double value_of(bool side, uint32_t d) const {
+    return side ? double(ceil_c_ + int64_t(d)) : double(ceil_c_ - 1 - int64_t(d));
+  }
+  bool padding(uint32_t i, uint32_t j, uint32_t k) const {
+    return padded_ && (i == 0 || j == 0 || k == 0 || i + 1 == nx_ || j + 1 == ny_ || k + 1 == nz_);
+  }
+  // §6.4.8 q of the edge from (i0, j0) of s0 to (i1, j1) of s1, lower end first.
+  uint16_t crossing(const VSlice& s0, uint32_t i0, uint32_t j0, const VSlice& s1, uint32_t i1, uint32_t j1) const {
+    const uint16_t top = uint16_t((1u << m_) - 1);
+    if (padding(i0, j0, s0.k)) return top;  // §8.3: the inside end is p + e_a
+    if (padding(i1, j1, s1.k)) return 0;
+    const bool a = sign_at(s0, W_, i0, j0), b = sign_at(s1, W_, i1, j1);
+    if (a == b) return 0;  // the edge set is inconsistent; §10.4 rejects the surface
+    const double v0 = value_of(a, d_at(s0, W_, i0, j0)), v1 = value_of(b, d_at(s1, W_, i1, j1));
+    return quantize_t((c_ - v0) / (v1 - v0), m_, a);  // §8.2
+  }
+
+  // The q-values of the x- and y-edges of slice s and of the z-edges below it.
+  void crossings(const VSlice& s, const VSlice* below) {
+    for (const SlicePt& p : s.pts) {
+      uint32_t v = p.v;
+      if (p.sym & 1) q[v++] = crossing(s, p.i, p.j, s, p.i + 1, p.j);
+      if (p.sym & 2) q[v++] = crossing(s, p.i, p.j, s, p.i, p.j + 1);
+    }
+    if (below)
+      for (const SlicePt& p : below->pts)
+        if (p.sym & 4) q[p.v + (p.sym & 1) + ((p.sym >> 1) & 1)] = crossing(*below, p.i, p.j, s, p.i, p.j);
+  }
+
+  const CodeList& list_;
+  uint32_t nx_, ny_, nz_;
+  size_t W_;
+  bool padded_;
+  double c_;
+  int64_t ceil_c_;
+  int m_;
+  bool origin_inside_;
+  VSlice sl_[2];
+  BitModel vk_[kVContexts * (kMaxVK + 1)];
+  BitModel vt_[kVContexts * (kMaxVK + 1) * 4];
+  BitModel vr_[(kMaxVK + 1) * 16];
+};
+
+}  // namespace
+
+std::vector<uint8_t> voxel_values_encode(const Grid& grid, const CodeList& list, double c, int tbits,
+                                         bool origin_inside, const VoxelValueFn& value) {
+  if (list.points.empty() || !(std::fabs(c) <= kVoxelValueMaxIsovalue)) return {};
+  auto sw = std::make_unique<Sweep<true>>(grid, list, c, tbits, origin_inside);
+  sw->value = &value;
+  sw->run();
+  if (!sw->eligible) return {};
+  if (sw->q != list.tcodes) throw std::logic_error("voxel values: the values do not give the code list's q-values (§8.2)");
+  return sw->enc.finish();
+}
+
+void voxel_values_decode(const Grid& grid, const Surface& s, RangeDecoder& d2, CodeList* list) {
+  auto sw = std::make_unique<Sweep<false>>(grid, *list, s.isovalue, s.tbits, s.origin_inside);
+  sw->dec = &d2;
+  sw->run();
+  d2.finish();
+  list->tcodes = std::move(sw->q);
+}
+
+}  // namespace isc::detail
