@@ -32,6 +32,15 @@ inline uint64_t prefix_xor(uint64_t x) {
 
 inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
 
+// Set bits of a word without a library call (the build targets x86-64
+// without POPCNT, where __builtin_popcountll is a call).
+inline uint32_t popcount64(uint64_t x) {
+  x -= (x >> 1) & 0x5555555555555555ull;
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+  return uint32_t((x * 0x0101010101010101ull) >> 56);
+}
+
 // §6.4.8 half-octave bucket of a mean distance: 0, 1, then two per octave, at most 31.
 inline int half_octave(uint64_t x) {
   if (x < 2) return int(x);
@@ -124,21 +133,24 @@ class Sweep {
     for (const SlicePt& p : s.pts) {
       const size_t w = p.j * W_ + p.i / 64;
       const uint64_t bit = uint64_t(1) << (p.i % 64);
-      if (p.sym & 1) s.X[w] |= bit;
-      if (p.sym & 2) s.Y[w] |= bit;
-      if (p.sym & 4) s.Z[w] |= bit;
+      s.X[w] |= bit & (0 - uint64_t(p.sym & 1));  // masks, not branches on the symbol
+      s.Y[w] |= bit & (0 - uint64_t((p.sym >> 1) & 1));
+      s.Z[w] |= bit & (0 - uint64_t(p.sym >> 2));
     }
   }
 
-  // §10.4 signs: column 0 from the slice below (or the origin), rows from the x-edges.
+  // §10.4 signs along exactly its paths (§6.4.8 reads them for every edge set,
+  // consistent or not): the corner (0, 0, k) from the corner below (or the
+  // origin; the slices skipped in between have no crossed edge), column 0
+  // from the y-edges down it, the rows from the x-edges.
   void signs(VSlice& s, const VSlice* prev) const {
     const uint64_t last = (nx_ % 64) ? ((uint64_t(1) << (nx_ % 64)) - 1) : ~uint64_t(0);
     for (uint32_t j = 0; j < ny_; ++j) {
       uint64_t carry;
-      if (!prev)
-        carry = j == 0 ? (origin_inside_ ? 1 : 0) : ((s.S[(j - 1) * W_] ^ s.Y[(j - 1) * W_]) & 1);
+      if (j > 0)
+        carry = (s.S[(j - 1) * W_] ^ s.Y[(j - 1) * W_]) & 1;
       else
-        carry = (prev->S[j * W_] ^ prev->Z[j * W_]) & 1;
+        carry = prev ? (prev->S[0] ^ prev->Z[0]) & 1 : (origin_inside_ ? 1 : 0);
       for (size_t w = 0; w < W_; ++w) {
         const uint64_t px = prefix_xor(s.X[j * W_ + w]);
         uint64_t v = (px << 1) ^ (carry ? ~uint64_t(0) : 0);
@@ -169,7 +181,7 @@ class Sweep {
     uint32_t n = 0;
     for (size_t at = 0; at < s.End.size(); ++at) {
       s.rank[at] = n;
-      n += uint32_t(__builtin_popcountll(s.End[at]));
+      n += popcount64(s.End[at]);
     }
     s.rank[s.End.size()] = n;
     s.d.assign(n, 0);
@@ -181,7 +193,7 @@ class Sweep {
   static bool sign_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) { return (s.S[j * W + i / 64] >> (i % 64)) & 1; }
   static uint32_t d_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) {
     const size_t at = j * W + i / 64;
-    return s.d[s.rank[at] + uint32_t(__builtin_popcountll(s.End[at] & ((uint64_t(1) << (i % 64)) - 1)))];
+    return s.d[s.rank[at] + popcount64(s.End[at] & ((uint64_t(1) << (i % 64)) - 1))];
   }
 
   // §6.4.8: the distances of the end points of slice s, in raster order.
@@ -192,16 +204,26 @@ class Sweep {
         for (uint64_t e = s.End[j * W_ + w]; e; e &= e - 1, ++n) {
           const uint32_t i = uint32_t(w * 64 + __builtin_ctzll(e));
           const bool side = sign_at(s, W_, i, j);
-          // The lower neighbours along x, y, z that are end points.
+          // The lower neighbours along x, y, z that are end points, summed
+          // by side with masks (whether a neighbour is one is hard to predict).
           uint64_t same = 0, other = 0;
           int ns = 0, no = 0;
-          const auto add = [&](bool nside, uint32_t nd) {
-            if (nside == side) same += nd, ++ns;
-            else other += nd, ++no;
+          const auto add = [&](bool is_end, bool nside, uint32_t nd) {
+            const uint64_t e = 0 - uint64_t(is_end), sm = e & (0 - uint64_t(nside == side));
+            same += nd & sm;
+            other += nd & (e & ~sm);
+            ns += int(sm & 1);
+            no += int((e & ~sm) & 1);
           };
-          if (i > 0 && end_at(s, W_, i - 1, j)) add(sign_at(s, W_, i - 1, j), s.d[n - 1]);
-          if (j > 0 && end_at(s, W_, i, j - 1)) add(sign_at(s, W_, i, j - 1), d_at(s, W_, i, j - 1));
-          if (below && end_at(*below, W_, i, j)) add(sign_at(*below, W_, i, j), d_at(*below, W_, i, j));
+          if (i > 0) add(end_at(s, W_, i - 1, j), sign_at(s, W_, i - 1, j), s.d[n - (n > 0)]);
+          if (j > 0) {
+            const bool e = end_at(s, W_, i, j - 1);
+            add(e, sign_at(s, W_, i, j - 1), e ? d_at(s, W_, i, j - 1) : 0);
+          }
+          if (below) {
+            const bool e = end_at(*below, W_, i, j);
+            add(e, sign_at(*below, W_, i, j), e ? d_at(*below, W_, i, j) : 0);
+          }
           const int cls = ns ? 1 + (ns >= 2 ? 32 : 0) + half_octave(same / uint64_t(ns))
                              : no ? 65 + half_octave(other / uint64_t(no)) : 0;
           const int ctx = (side ? kSideContexts : 0) + cls;
@@ -224,13 +246,16 @@ class Sweep {
   // §6.4.8 binarization: u = d + 1 = 2^k + f; k in unary (no stop bit at 16),
   // then the bits of f, the first two in a tree per (class, k), the rest per (k, bit).
   uint32_t code_distance(int ctx, uint32_t d) {
+    // The decoder's state in locals for the value (as for the q-values of §6.4.5).
+    typename RangeDecoder::Regs rg{};
+    if constexpr (!kEncode) rg = dec->regs();
     const auto bit = [&](BitModel& model, int truth) {
       if constexpr (kEncode) {
         enc.encode(model, truth);
         return truth;
       } else {
         (void)truth;
-        return dec->decode(model);
+        return dec->decode(rg, model);
       }
     };
     const uint32_t u = d + 1;
@@ -245,12 +270,14 @@ class Sweep {
       BitModel& model = top == 0 ? vt[1] : top == 1 ? vt[2 + (r & 1)] : vr_[k * 16 + i];
       r = (r << 1) | uint32_t(bit(model, int(u >> i) & 1));
     }
+    if constexpr (!kEncode) dec->set(rg);
     return r - 1;
   }
 
   // The value of an end point as a double (exact: |c| <= 2^31, d < 2^17).
   double value_of(bool side, uint32_t d) const {
-    return side ? double(ceil_c_ + int64_t(d)) : double(ceil_c_ - 1 - int64_t(d));
+    const int64_t mask = -int64_t(side);  // d above ceil(c), or d below ceil(c) - 1
+    return double(ceil_c_ + ((int64_t(d) & mask) | ((-1 - int64_t(d)) & ~mask)));
   }
   bool padding(uint32_t i, uint32_t j, uint32_t k) const {
     return padded_ && (i == 0 || j == 0 || k == 0 || i + 1 == nx_ || j + 1 == ny_ || k + 1 == nz_);
@@ -263,7 +290,9 @@ class Sweep {
     const bool a = sign_at(s0, W_, i0, j0), b = sign_at(s1, W_, i1, j1);
     if (a == b) return 0;  // the edge set is inconsistent; §10.4 rejects the surface
     const double v0 = value_of(a, d_at(s0, W_, i0, j0)), v1 = value_of(b, d_at(s1, W_, i1, j1));
-    return quantize_t((c_ - v0) / (v1 - v0), m_, a);  // §8.2
+    // §8.2 (t is in [0, 1] here, never NaN): q = min(floor(t * 2^m), 2^m - 1).
+    const double q = std::floor((c_ - v0) / (v1 - v0) * double(uint32_t(1) << m_));
+    return q >= double(top) ? top : uint16_t(q);
   }
 
   // The q-values of the x- and y-edges of slice s and of the z-edges below it.
