@@ -160,9 +160,15 @@ def _read_surf(b, o, L, g, index):
     if s.codec not in (1, 2):
         raise IscError("UnsupportedCodec", "codec %d, not 1 (deflate) or 2 (context) (§6 rule 4)" % s.codec, p + 9)
     flags = b[p + 10]
-    if flags & 0xFE:
-        raise IscError("SurfaceReserved", "surface_flags bits 1-7 not zero (§6 rule 5)", p + 10)
+    if flags & 0xFC:
+        raise IscError("SurfaceReserved", "surface_flags bits 2-7 not zero (§6 rule 5)", p + 10)
     s.origin_inside = flags & 1
+    s.voxel_values = (flags >> 1) & 1
+    if s.voxel_values and s.codec != 2:
+        raise IscError("SurfaceReserved", "voxel_values set with codec %d, allowed only with codec 2 (§6 rule 5)"
+                       % s.codec, p + 10)
+    if s.voxel_values and not abs(s.isovalue) <= 2.0 ** 31:
+        raise IscError("SurfaceIsovalue", "|isovalue| %r > 2^31 with voxel_values (§6 rule 5)" % s.isovalue, p)
     layout = b[p + 11]
     if layout != 0:
         raise IscError("SurfaceReserved", "layout %d, must be 0 (§6 rule 6)" % layout, p + 11)
@@ -513,7 +519,8 @@ def decode_context(s, g):
     points, sym, first, q, edges = [], [], [], [], []
     st = {"bits": 0}                      # node bits of the §10.1 stream of this list
 
-    mode = rd[2].bit(_ctx_models(1)[0])   # §6.4.5 t-value mode
+    vv = s.voxel_values                   # §6.4.8: stream 2 holds voxel values, decoded after the walk
+    mode = 0 if vv else rd[2].bit(_ctx_models(1)[0])   # §6.4.5 t-value mode
     # §6.4.5 mode 1: nodes 1..15 per (bucket of q^, class), 16..255 per class,
     # from 256 on (m > 8) shared
     top = _ctx_models(16 * 27 * 16) if mode else None
@@ -628,16 +635,17 @@ def decode_context(s, g):
             return False
         if len(points) == s.P:
             raise IscError("OctreeCount", "more than P = %d points (§6.4.4)" % s.P, rd[1].offset + rd[1].pos)
-        if len(q) + bin(s_).count("1") > s.E:
+        if len(edges) + bin(s_).count("1") > s.E:
             raise IscError("SurfaceCounts", "symbols name more than E = %d edges (§6.4.4)" % s.E,
                            rd[1].offset + rd[1].pos)
         index[p] = len(points)
         points.append(p)
         sym.append(s_)
-        first.append(len(q))
+        first.append(len(edges))
         for a in range(3):
             if (s_ >> a) & 1:
-                q.append(tvalue(p, a))
+                if not vv:
+                    q.append(tvalue(p, a))
                 edges.append((p[0], p[1], p[2], a))
         return True
 
@@ -716,14 +724,17 @@ def decode_context(s, g):
     if len(points) != s.P:
         raise IscError("OctreeCount", "codec-2 streams yield %d points, P = %d (§6.4.6)" % (len(points), s.P),
                        rd[1].offset + rd[1].pos)
-    if len(q) != s.E:
-        raise IscError("SurfaceCounts", "symbols name %d edges, E = %d (§6.4.6)" % (len(q), s.E),
+    if len(edges) != s.E:
+        raise IscError("SurfaceCounts", "symbols name %d edges, E = %d (§6.4.6)" % (len(edges), s.E),
                        rd[1].offset + rd[1].pos)
     if (st["bits"] + 7) // 8 != s.raw_size[0]:
         raise IscError("OctreePadding", "octree raw_size %d != %d, the bytes of the %d node bits (§6.4.6)"
                        % (s.raw_size[0], (st["bits"] + 7) // 8, st["bits"]), s.offset + 8 + 24)
-    for r in rd:
-        r.finish()
+    rd[0].finish()
+    rd[1].finish()
+    if vv:
+        q = decode_voxel_values(rd[2], edges, g, m, s.isovalue, s.origin_inside)
+    rd[2].finish()
     return edges, q
 
 
@@ -733,6 +744,162 @@ def _prefix_xor(x, nbits):
         x ^= x << sh
         sh <<= 1
     return x
+
+
+def path_signs(g, edges, origin_inside):
+    """The signs of §10.4 along its paths (x-edges within a row, y-edges down column 0, z-edges
+    down the corner column), with no consistency check, so defined for every edge set (§6.4.8).
+    Returns S as recover_signs: S[k][j] is an int whose bit i is s(i, j, k)."""
+    nx, ny, nz = g.nx, g.ny, g.nz
+    full = (1 << nx) - 1
+    cx = [dict() for _ in range(nz)]      # per slice: row j -> bit mask of crossed x-edges
+    cy0 = [0] * nz                        # per slice: bit j = crossed((0, j, k), y)
+    cz00 = 0                              # bit k = crossed((0, 0, k), z)
+    for (i, j, k, a) in edges:
+        if a == 0:
+            cx[k][j] = cx[k].get(j, 0) | (1 << i)
+        elif a == 1:
+            if i == 0:
+                cy0[k] |= 1 << j
+        elif i == 0 and j == 0:
+            cz00 |= 1 << k
+    S = []
+    for k in range(nz):
+        s0 = origin_inside if k == 0 else (S[k - 1][0] & 1) ^ ((cz00 >> (k - 1)) & 1)
+        cxk, cyk = cx[k], cy0[k]
+        rows = [0] * ny
+        for j in range(ny):
+            if j > 0:
+                s0 = (rows[j - 1] & 1) ^ ((cyk >> (j - 1)) & 1)
+            mx = cxk.get(j)
+            r = (_prefix_xor(mx << 1, nx) & full) if mx else 0
+            rows[j] = r ^ full if s0 else r
+        S.append(rows)
+    return S
+
+
+def _vv_bucket(x):
+    """§6.4.8 H(x): x for x < 2, else two buckets per octave, capped at 31."""
+    if x < 2:
+        return x
+    b = x.bit_length()
+    return min(2 * (b - 1) + ((x >> (b - 2)) & 1), 31)
+
+
+def decode_voxel_values(rd, edges, g, m, c, origin_inside):
+    """§6.4.8: stream 2 (range decoder rd) as voxel values. edges: the crossed edges in vertex
+    order, (i, j, k, a). Returns their q-values. Slice by slice in raster order: the signs of
+    §10.4 along its paths, the end points (row bit masks), their distances."""
+    nx, ny, nz = g.nx, g.ny, g.nz
+    padded = g.padded
+    sz = nx * ny
+    S = path_signs(g, edges, origin_inside)
+    # End points per slice: ends[k][j] = bit mask over i (padding points removed below).
+    ends = [dict() for _ in range(nz)]
+    for (i, j, k, a) in edges:
+        ek = ends[k]
+        if a == 0:
+            ek[j] = ek.get(j, 0) | (3 << i)
+        else:
+            ek[j] = ek.get(j, 0) | (1 << i)
+            if a == 1:
+                ek[j + 1] = ek.get(j + 1, 0) | (1 << i)
+            else:
+                ek1 = ends[k + 1]
+                ek1[j] = ek1.get(j, 0) | (1 << i)
+    full = (1 << nx) - 1
+    inner = full & ~1 & ~(1 << (nx - 1)) if padded else full
+    vk = _ctx_models(194 * 17)
+    vt = _ctx_models(194 * 17 * 4)
+    vr = _ctx_models(17 * 16)
+    bit = rd.bit
+    D = {}                                # linear index (k*ny + j)*nx + i of an end point -> d
+    for k in range(nz):
+        ek = ends[k]
+        if not ek or (padded and (k == 0 or k == nz - 1)):
+            continue
+        Sk = S[k]
+        Sz = S[k - 1] if k > 0 else None
+        for j in sorted(ek):
+            if padded and (j == 0 or j == ny - 1):
+                continue
+            mask = ek[j] & inner
+            row = Sk[j]
+            rowy = Sk[j - 1] if j > 0 else 0
+            rowz = Sz[j] if k > 0 else 0
+            base = (k * ny + j) * nx
+            while mask:
+                low = mask & -mask
+                mask ^= low
+                i = low.bit_length() - 1
+                w = base + i
+                sw = (row >> i) & 1
+                ns = ss = no = so = 0
+                # lower neighbours that are end points: decoded before w (raster order)
+                if i > 0:
+                    dn = D.get(w - 1)
+                    if dn is not None:
+                        if (row >> (i - 1)) & 1 == sw:
+                            ns, ss = ns + 1, ss + dn
+                        else:
+                            no, so = no + 1, so + dn
+                if j > 0:
+                    dn = D.get(w - nx)
+                    if dn is not None:
+                        if (rowy >> i) & 1 == sw:
+                            ns, ss = ns + 1, ss + dn
+                        else:
+                            no, so = no + 1, so + dn
+                if k > 0:
+                    dn = D.get(w - sz)
+                    if dn is not None:
+                        if (rowz >> i) & 1 == sw:
+                            ns, ss = ns + 1, ss + dn
+                        else:
+                            no, so = no + 1, so + dn
+                if ns:
+                    cls = 1 + 32 * (ns >= 2) + _vv_bucket(ss // ns)
+                elif no:
+                    cls = 65 + _vv_bucket(so // no)
+                else:
+                    cls = 0
+                ctx17 = (97 * sw + cls) * 17
+                kk = 0
+                while kk < 16 and bit(vk[ctx17 + kk]):
+                    kk += 1
+                u = 1                             # u = d + 1 = 2^kk + f
+                if kk:
+                    vb = (ctx17 + kk) * 4
+                    u = 2 + bit(vt[vb + 1])
+                    if kk >= 2:
+                        u = 2 * u + bit(vt[vb + 2 + (u & 1)])
+                        for x in range(kk - 3, -1, -1):
+                            u = 2 * u + bit(vr[kk * 16 + x])
+                D[w] = u - 1
+    # q-values in vertex order (§8.2, §8.3)
+    cc = math.ceil(c)
+    M = 1 << m
+    q = []
+    for (i, j, k, a) in edges:
+        ri, rj, rk = i + (a == 0), j + (a == 1), k + (a == 2)
+        if padded and (i == 0 or j == 0 or k == 0 or i == nx - 1 or j == ny - 1 or k == nz - 1):
+            q.append(M - 1)
+            continue
+        if padded and (ri == nx - 1 or rj == ny - 1 or rk == nz - 1):
+            q.append(0)                   # ri, rj, rk >= 1 here
+            continue
+        sp = (S[k][j] >> i) & 1
+        sr = (S[rk][rj] >> ri) & 1
+        if sp == sr:
+            q.append(0)                   # inconsistent edge set: §10.4 rejects the surface
+            continue
+        dp = D[(k * ny + j) * nx + i]
+        dr = D[(rk * ny + rj) * nx + ri]
+        vp = float(cc + dp if sp else cc - 1 - dp)
+        vr_ = float(cc + dr if sr else cc - 1 - dr)
+        t = (c - vp) / (vr_ - vp)
+        q.append(min(math.floor(t * M), M - 1))
+    return q
 
 
 def recover_signs(g, edges, origin_inside):
