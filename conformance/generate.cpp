@@ -1124,8 +1124,10 @@ void add_invalid_surf_header(Suite& s, const File& base) {
         surf([](Bytes& p) { p[9] = 3; }));
   s.bad("codec_zero.isc", "§6 rule 4: codec 0 is reserved", ErrorCode::UnsupportedCodec,
         surf([](Bytes& p) { p[9] = 0; }));
-  s.bad("surf_flags_reserved.isc", "§6 rule 5: surface_flags bit 1 (reserved) is set", ErrorCode::SurfaceReserved,
-        surf([](Bytes& p) { p[10] = 0x02; }));
+  s.bad("surf_flags_reserved.isc", "§6 rule 5: surface_flags bit 1 (voxel_values) is set on a codec-1 surface",
+        ErrorCode::SurfaceReserved, surf([](Bytes& p) { p[10] = 0x02; }));
+  s.bad("surf_flags_reserved_bit2.isc", "§6 rule 5: surface_flags bit 2 (reserved) is set", ErrorCode::SurfaceReserved,
+        surf([](Bytes& p) { p[10] = 0x04; }));
   s.bad("surf_flags_reserved_high.isc", "§6 rule 5: surface_flags bit 7 (reserved) is set, with origin_inside = 1",
         ErrorCode::SurfaceReserved, surf([](Bytes& p) { p[10] = 0x81; }));
   s.bad("surf_layout_reserved.isc", "§6 rule 6: layout = 1 is reserved (bricks)", ErrorCode::SurfaceReserved,
@@ -1587,6 +1589,33 @@ void add_codec2(Suite& s) {
         codec2_encode(corner, {100}, 4));
   File mixed = enc(b, {150}, 4);  // codec 1
   mixed.surfaces.push_back(codec2_encode(b, {150}, 4).surfaces[0]);
+  // §6.4.8: stream 2 as voxel values (the writer keeps them, being shorter, on these surfaces).
+  const auto voxels = [](File f) {
+    for (const Surface& x : f.surfaces)
+      if (!x.voxel_values) die("a codec2_voxels vector has a surface without voxel values");
+    return f;
+  };
+  s.add("codec2_voxels_u8.isc",
+        "§6.4.8: the codec2_blob volume at isovalues 60 and 150, m = 8, stream 2 as voxel values",
+        voxels(codec2_encode(b, {60, 150}, 8, false, true)));
+  // i16 CT-like values around -1000..1400, the grid padded (§8.3): padding points are no end points.
+  const Volume ct = make_volume<int16_t>({12, 10, 9}, VoxelType::I16, [](auto i, auto j, auto k) {
+    const double r = std::sqrt(double(d2(i, j, k, 11, 9, 8))) / 2.0;
+    return -1000.0 + 2400.0 / (1.0 + std::exp(1.6 * (r - 3.2))) + double((i * 37 + j * 11 + k * 5) % 23);
+  });
+  s.add("codec2_voxels_i16_closed.isc",
+        "§6.4.8: i16 12x10x9 ball (values -1000..1422) with --close (14x12x11 grid), isovalue 300.5, m = 16, stream 2 "
+        "as voxel values; edges to padding points take q from §8.3",
+        voxels(codec2_encode(ct, {300.5}, 16, true, true)));
+  {
+    File mixed_vv = codec2_encode(ct, {-200}, 4, false, true);  // m = 4: prediction is shorter
+    if (mixed_vv.surfaces[0].voxel_values) die("codec2_voxels_mixed: m = 4 should keep prediction");
+    mixed_vv.surfaces.push_back(voxels(codec2_encode(ct, {-200}, 16, false, true)).surfaces[0]);
+    s.add("codec2_voxels_mixed.isc",
+          "§6.4.7: the i16 ball of codec2_voxels_i16_closed without --close, isovalue -200: surface 0 at m = 4 "
+          "by prediction, surface 1 at m = 16 as voxel values",
+          mixed_vv);
+  }
   s.add("codec2_mixed_codecs.isc",
         "the codec2_blob volume at isovalue 150, m = 4, twice: surface 0 with codec 1, surface 1 with codec 2 "
         "(the same mesh)",
@@ -1654,6 +1683,25 @@ void add_invalid_codec2(Suite& s) {
   e.encode(k0, 1);
   e.encode(mant, 1);
   range.surfaces[0].stream[2] = e.finish();
+  // §6.4.8 stream 2 as voxel values.
+  const File vv = codec2_encode(codec2_blob(), {150}, 8, false, true);
+  if (!vv.surfaces[0].voxel_values) die("codec2_voxels_*: the base surface has no voxel values");
+  auto vv_edited = [&](const std::function<void(Surface&)>& edit) {
+    File f = vv;
+    edit(f.surfaces[0]);
+    return f;
+  };
+  s.bad_decode("codec2_voxels_cut_short.isc",
+               "§6.4.8, §6.4.2 rule 2: stream 2 (voxel values) lacks its last byte, the decoder needs it",
+               ErrorCode::StreamCorrupt, vv_edited([](Surface& x) { x.stream[2].pop_back(); }));
+  s.bad_decode("codec2_voxels_trailing_bytes.isc",
+               "§6.4.6, §6.4.2 rule 3: a byte 00 after the end of stream 2 (voxel values)", ErrorCode::StreamCorrupt,
+               vv_edited([](Surface& x) { x.stream[2].push_back(0); }));
+  {
+    const Bytes vb = write_buffer(vv);
+    s.bad("codec2_voxels_isovalue.isc", "§6 rule 5: voxel_values = 1 with isovalue 2^31 + 0.5, beyond 2^31",
+          ErrorCode::SurfaceIsovalue, edit_chunk(vb, "SURF", [](Bytes& p) { put_f64(p, 0, 2147483648.5); }));
+  }
   s.bad_decode("codec2_residual_range.isc",
                "§6.4.5 rule 5: m = 1, the first q-value decodes k = 1 and mantissa 1: residual index 2 >= 2^m",
                ErrorCode::TValueRange, range);
