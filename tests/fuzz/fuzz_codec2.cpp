@@ -7,7 +7,9 @@
 //
 // Input layout (little-endian; missing bytes read as 0):
 //   0..2   nx, ny, nz = 2 + (byte & 127) % 39    (2..40 each); bit 7 of byte 0:
-//          "auto" counts, P and E from the decoder (below), bytes 4-7 unused
+//          "auto" counts, P and E from the decoder (below), bytes 4-7 unused;
+//          bit 7 of byte 1: voxel_values (§6.4.8: stream 2 holds voxel values);
+//          bit 7 of byte 2: grid_flags.padded (§8.3: padding points, §6.4.8)
 //   3      bits 0-3: m - 1 (tbits 1..16); bit 4: origin_inside (§6.2);
 //          bit 5: raw_size[0] from bytes 8-9, else "auto" (below);
 //          bit 6: triangle_count from bytes 10-11, else "auto";
@@ -67,7 +69,7 @@ constexpr double kIsovalue = 0.5;
 struct Params {
   std::array<uint32_t, 3> dims{};
   int tbits = 1;
-  bool origin_inside = false, negative_det = false;
+  bool origin_inside = false, negative_det = false, voxel_values = false, padded = false;
   uint32_t P = 0, E = 0;
   uint32_t raw0 = 1, T = 0;
   bool raw0_given = false, T_given = false, auto_counts = false;
@@ -101,7 +103,7 @@ std::vector<uint8_t> build_file(const Params& p) {
   isc::detail::ByteWriter g;
   for (int a = 0; a < 3; ++a) g.u32(p.dims[a]);
   g.u8(1);  // voxel_type u8
-  g.u8(0);  // grid_flags
+  g.u8(p.padded ? 1 : 0);  // grid_flags
   g.u16(0);
   const double sx = p.negative_det ? -0.5 : 0.5;
   const double m[12] = {sx, 0, 0, 3, 0, 1.5, 0, -2, 0, 0, 2, 1};
@@ -114,7 +116,7 @@ std::vector<uint8_t> build_file(const Params& p) {
   s.f64(kIsovalue);
   s.u8(uint8_t(p.tbits));
   s.u8(2);  // codec: context (§6.4)
-  s.u8(p.origin_inside ? 1 : 0);
+  s.u8(uint8_t((p.origin_inside ? 1 : 0) | (p.voxel_values ? 2 : 0)));  // surface_flags
   s.u8(0);  // layout
   s.u32(p.P);
   s.u32(p.E);
@@ -136,6 +138,8 @@ Params parse(const uint8_t* data, size_t size) {
   Params p;
   for (int a = 0; a < 3; ++a) p.dims[a] = 2 + (byte(size_t(a)) & 0x7F) % 39;
   p.auto_counts = byte(0) >> 7;
+  p.voxel_values = byte(1) >> 7;
+  p.padded = byte(2) >> 7;
   const uint32_t f = byte(3);
   p.tbits = int(f & 15) + 1;
   p.origin_inside = (f >> 4) & 1;

@@ -212,22 +212,23 @@ SHARED = os.path.join(os.path.dirname(REPO), "shared", "data")
 
 
 def codec2_input(dims, m, origin_inside, P, E, raw0, T, streams, give_raw0=False, give_T=False, negdet=False,
-                 auto_counts=False):
+                 auto_counts=False, voxel_values=0, padded=0):
     flags = (m - 1) | (origin_inside << 4) | (give_raw0 << 5) | (give_T << 6) | (negdet << 7)
-    hdr = bytes([dims[0] - 2 + (auto_counts << 7), dims[1] - 2, dims[2] - 2, flags])
+    hdr = bytes([dims[0] - 2 + (auto_counts << 7), dims[1] - 2 + (voxel_values << 7), dims[2] - 2 + (padded << 7), flags])
     hdr += struct.pack("<6H", P, E - P, raw0 if give_raw0 else 0, T if give_T else 0, len(streams[0]), len(streams[1]))
     return hdr + streams[0] + streams[1] + streams[2]
 
 
 def isc_surfaces(data):
-    """(dims, [(m, codec, origin_inside, P, E, T, raw_size[0], streams)]) of an .isc file."""
-    off, dims, out = 16, None, []
+    """(dims, padded, [(m, codec, surface_flags, P, E, T, raw_size[0], streams)]) of an .isc file."""
+    off, dims, padded, out = 16, None, 0, []
     while off + 12 <= len(data):
         L, = struct.unpack_from("<I", data, off)
         t = data[off + 4:off + 8]
         p = off + 8
         if t == b"GRID":
             dims = struct.unpack_from("<3I", data, p)
+            padded = data[p + 13] & 1
         elif t == b"SURF":
             _, m, codec, fl, _, P, E, T = struct.unpack_from("<dBBBBIII", data, p)
             sizes = struct.unpack_from("<6I", data, p + 24)
@@ -235,9 +236,9 @@ def isc_surfaces(data):
             for k in range(3):
                 streams.append(data[q:q + sizes[2 * k + 1]])
                 q += sizes[2 * k + 1]
-            out.append((m, codec, fl & 1, P, E, T, sizes[0], streams))
+            out.append((m, codec, fl, P, E, T, sizes[0], streams))
         off += 12 + L
-    return dims, out
+    return dims, padded, out
 
 
 def fits_codec2(dims, P, E, raw0, T):
@@ -250,13 +251,14 @@ def put_codec2_from_isc(name, data, exact=False, auto_counts=False):
     """One fuzz_codec2 seed per codec-2 surface of `data` that fits the input format: with raw_size[0]
     and T found by the harness ("auto"), or as stored (`exact`, e.g. for invalid vectors); with
     `auto_counts`, P and E found by the harness too."""
-    dims, surfaces = isc_surfaces(data)
+    dims, padded, surfaces = isc_surfaces(data)
     n = 0
-    for i, (m, codec, oi, P, E, T, raw0, streams) in enumerate(surfaces):
+    for i, (m, codec, fl, P, E, T, raw0, streams) in enumerate(surfaces):
         if codec != 2 or not fits_codec2(dims, P, E, raw0, T):
             continue
         put("codec2", "%s%s_%d" % (name, "_auto" if auto_counts else "", i),
-            codec2_input(dims, m, oi, P, E, raw0, T, streams, exact, exact, auto_counts=auto_counts))
+            codec2_input(dims, m, fl & 1, P, E, raw0, T, streams, exact, exact, auto_counts=auto_counts,
+                         voxel_values=(fl >> 1) & 1, padded=padded))
         n += 1
     return n
 
@@ -270,14 +272,14 @@ for f in sorted(os.listdir(os.path.join(REPO, "conformance", "invalid"))):
         with open(os.path.join(REPO, "conformance", "invalid", f), "rb") as fh:
             put_codec2_from_isc("invalid_" + f[:-4], fh.read(), exact=True)
 with open(os.path.join(REPO, "conformance", "valid", "codec2_example.isc"), "rb") as fh:
-    _dims, _s = isc_surfaces(fh.read())
-    m, _c, oi, P, E, T, raw0, st = _s[0]
-    put("codec2", "example_exact", codec2_input(_dims, m, oi, P, E, raw0, T, st, True, True))
-    put("codec2", "example_negdet", codec2_input(_dims, m, oi, P, E, raw0, T, st, negdet=True))
-    put("codec2", "example_wrong_T", codec2_input(_dims, m, oi, P, E, raw0, T + 1, st, give_T=True))
-    put("codec2", "example_wrong_raw0", codec2_input(_dims, m, oi, P, E, raw0 + 1, T, st, give_raw0=True))
-    put("codec2", "empty", codec2_input(_dims, m, oi, 0, 0, 0, 0, [b"", b"", b""]))
-    put("codec2", "example_auto_counts", codec2_input(_dims, m, oi, P, E, raw0, T, st, auto_counts=True))
+    _dims, _pad, _s = isc_surfaces(fh.read())
+    m, _c, fl, P, E, T, raw0, st = _s[0]
+    put("codec2", "example_exact", codec2_input(_dims, m, fl & 1, P, E, raw0, T, st, True, True))
+    put("codec2", "example_negdet", codec2_input(_dims, m, fl & 1, P, E, raw0, T, st, negdet=True))
+    put("codec2", "example_wrong_T", codec2_input(_dims, m, fl & 1, P, E, raw0, T + 1, st, give_T=True))
+    put("codec2", "example_wrong_raw0", codec2_input(_dims, m, fl & 1, P, E, raw0 + 1, T, st, give_raw0=True))
+    put("codec2", "empty", codec2_input(_dims, m, fl & 1, 0, 0, 0, 0, [b"", b"", b""]))
+    put("codec2", "example_auto_counts", codec2_input(_dims, m, fl & 1, P, E, raw0, T, st, auto_counts=True))
 with open(os.path.join(REPO, "conformance", "valid", "codec2_blob_m4.isc"), "rb") as fh:
     put_codec2_from_isc("valid_codec2_blob_m4", fh.read(), auto_counts=True)
 
