@@ -1,4 +1,6 @@
-// Encode and decode throughput of codec 1 (deflate) and codec 2 (context) on real volumes.
+// Encode and decode throughput of codec 1 (deflate) and codec 2 (context) on real volumes;
+// from m = 8 also codec 2 with t-values by prediction only ("context-predicted", no
+// voxel values, spec §6.4.8), to measure what voxel values cost in time.
 //
 //   build/bin/isc_bench                       # ch2 skin (30) and white matter (100), headsq, m = 4 and 8
 //   build/bin/isc_bench --all                 # also every ../shared/data volume at its README isovalue
@@ -29,6 +31,7 @@ struct Case {
   double iso;
   int tbits;
   isc::Codec codec = isc::kDefaultCodec;
+  bool voxel_values = true;  // codec 2: the writer may code stream 2 as voxel values (§6.4.8)
 };
 
 isc::EncodeOptions options(const Case& c) {
@@ -36,6 +39,7 @@ isc::EncodeOptions options(const Case& c) {
   o.isovalues = {c.iso};
   o.tbits = c.tbits;
   o.codec = c.codec;
+  o.voxel_values = c.voxel_values;
   return o;
 }
 
@@ -163,6 +167,13 @@ int main(int argc, char** argv) {
         if (codec != "both" && codec != isc::codec_name(k)) continue;
         c.codec = k;
         both.push_back(c);
+        // From m = 8 on the writer may take voxel values (§6.4.8); "context-predicted"
+        // is the same surface with stream 2 by prediction only (--no-voxel-values).
+        if (k == isc::Codec::Context && c.tbits >= 8) {
+          Case p = c;
+          p.voxel_values = false;
+          both.push_back(p);
+        }
       }
     }
     cases = both;
@@ -182,7 +193,8 @@ int main(int argc, char** argv) {
       volumes.push_back(v);
       paths.push_back(c.path);
     }
-    std::string suffix = c.name + "/m" + std::to_string(c.tbits) + "/" + isc::codec_name(c.codec);
+    std::string suffix = c.name + "/m" + std::to_string(c.tbits) + "/" + isc::codec_name(c.codec) +
+                         (c.codec == isc::Codec::Context && !c.voxel_values ? "-predicted" : "");
     benchmark::RegisterBenchmark(("encode/" + suffix).c_str(), run_encode, v, c)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("decode/" + suffix).c_str(), run_decode, v, c)->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("entropy/" + suffix).c_str(), run_entropy, v, c)->Unit(benchmark::kMillisecond);
