@@ -19,6 +19,7 @@
 
 #include "codec/codelist.h"
 #include "format/limits.h"
+#include "util/bits.h"
 #include "util/huge_pages.h"
 
 namespace isc::detail {
@@ -194,15 +195,6 @@ const Tables& tables() {
 // Bits set in a 3-bit symbol.
 constexpr uint8_t kBits3[8] = {0, 1, 1, 2, 1, 2, 2, 3};
 
-inline uint64_t prefix_xor(uint64_t x) {
-  x ^= x << 1;
-  x ^= x << 2;
-  x ^= x << 4;
-  x ^= x << 8;
-  x ^= x << 16;
-  x ^= x << 32;
-  return x;
-}
 
 // A code-list point of a slice: its x, its first vertex (§10.3) and its symbol.
 struct SlicePoint {

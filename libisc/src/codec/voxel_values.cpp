@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "codec/context_coder.h"
+#include "util/bits.h"
 
 namespace isc::detail {
 namespace {
@@ -20,26 +21,9 @@ constexpr int kMaxVK = 16;                 // u = d + 1 <= 2^16 + ... : k in 0..
 constexpr int kSideContexts = 97;          // §6.4.8 context classes per side
 constexpr int kVContexts = 2 * kSideContexts;
 
-inline uint64_t prefix_xor(uint64_t x) {
-  x ^= x << 1;
-  x ^= x << 2;
-  x ^= x << 4;
-  x ^= x << 8;
-  x ^= x << 16;
-  x ^= x << 32;
-  return x;
-}
 
 inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
 
-// Set bits of a word without a library call (the build targets x86-64
-// without POPCNT, where __builtin_popcountll is a call).
-inline uint32_t popcount64(uint64_t x) {
-  x -= (x >> 1) & 0x5555555555555555ull;
-  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
-  return uint32_t((x * 0x0101010101010101ull) >> 56);
-}
 
 // §6.4.8 half-octave bucket of a mean distance: 0, 1, then two per octave, at most 31.
 inline int half_octave(uint64_t x) {
