@@ -374,14 +374,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
         seed = j == 0 ? (origin_inside ? 1 : 0) : ((cur.S[(j - 1) * W] ^ cur.Y[(j - 1) * W]) & 1);
       else
         seed = (prev.S[j * W] ^ prev.Z[j * W]) & 1;
-      uint64_t carry = seed;
-      for (size_t w = 0; w < W; ++w) {
-        uint64_t px = prefix_xor(cur.X[j * W + w]);  // bit i: parity of x-crossings 0..i
-        uint64_t s = (px << 1) ^ (carry ? ~uint64_t(0) : 0);
-        if (w + 1 == W) s &= last_mask;
-        cur.S[j * W + w] = s;
-        carry ^= px >> 63;
-      }
+      row_signs(&cur.X[j * W], &cur.S[j * W], W, last_mask, seed);
     }
     // Check every y-edge of the slice and every z-edge from the slice below.
     for (uint32_t j = 0; j + 1 < ny; ++j)

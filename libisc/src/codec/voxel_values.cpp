@@ -130,18 +130,12 @@ class Sweep {
   void signs(VSlice& s, const VSlice* prev) const {
     const uint64_t last = (nx_ % 64) ? ((uint64_t(1) << (nx_ % 64)) - 1) : ~uint64_t(0);
     for (uint32_t j = 0; j < ny_; ++j) {
-      uint64_t carry;
+      uint64_t seed;
       if (j > 0)
-        carry = (s.S[(j - 1) * W_] ^ s.Y[(j - 1) * W_]) & 1;
+        seed = (s.S[(j - 1) * W_] ^ s.Y[(j - 1) * W_]) & 1;
       else
-        carry = prev ? (prev->S[0] ^ prev->Z[0]) & 1 : (origin_inside_ ? 1 : 0);
-      for (size_t w = 0; w < W_; ++w) {
-        const uint64_t px = prefix_xor(s.X[j * W_ + w]);
-        uint64_t v = (px << 1) ^ (carry ? ~uint64_t(0) : 0);
-        if (w + 1 == W_) v &= last;
-        s.S[j * W_ + w] = v;
-        carry ^= px >> 63;
-      }
+        seed = prev ? (prev->S[0] ^ prev->Z[0]) & 1 : (origin_inside_ ? 1 : 0);
+      row_signs(&s.X[j * W_], &s.S[j * W_], W_, last, seed);
     }
   }
 

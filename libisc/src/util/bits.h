@@ -2,6 +2,7 @@
 #ifndef ISC_UTIL_BITS_H
 #define ISC_UTIL_BITS_H
 
+#include <cstddef>
 #include <cstdint>
 
 namespace isc::detail {
@@ -15,6 +16,20 @@ inline uint64_t prefix_xor(uint64_t x) {
   x ^= x << 16;
   x ^= x << 32;
   return x;
+}
+
+// §10.4 signs of one grid row of W words from its crossed x-edges X: bit i
+// of S is the sign of point i, that of point 0 being `seed` (0 or 1); bits
+// at and past `last` (the mask of the row's last word) stay 0.
+inline void row_signs(const uint64_t* X, uint64_t* S, size_t W, uint64_t last, uint64_t seed) {
+  uint64_t carry = seed;
+  for (size_t w = 0; w < W; ++w) {
+    const uint64_t px = prefix_xor(X[w]);  // bit i: parity of the x-crossings 0..i
+    uint64_t s = (px << 1) ^ (carry ? ~uint64_t(0) : 0);
+    if (w + 1 == W) s &= last;
+    S[w] = s;
+    carry ^= px >> 63;
+  }
 }
 
 // Set bits of a word without a library call (the build targets x86-64
