@@ -835,28 +835,18 @@ def decode_voxel_values(rd, edges, g, m, c, origin_inside):
                 w = base + i
                 sw = (row >> i) & 1
                 ns = ss = no = so = 0
-                # lower neighbours that are end points: decoded before w (raster order)
-                if i > 0:
-                    dn = D.get(w - 1)
-                    if dn is not None:
-                        if (row >> (i - 1)) & 1 == sw:
-                            ns, ss = ns + 1, ss + dn
-                        else:
-                            no, so = no + 1, so + dn
-                if j > 0:
-                    dn = D.get(w - nx)
-                    if dn is not None:
-                        if (rowy >> i) & 1 == sw:
-                            ns, ss = ns + 1, ss + dn
-                        else:
-                            no, so = no + 1, so + dn
-                if k > 0:
-                    dn = D.get(w - sz)
-                    if dn is not None:
-                        if (rowz >> i) & 1 == sw:
-                            ns, ss = ns + 1, ss + dn
-                        else:
-                            no, so = no + 1, so + dn
+                # lower neighbours w - e_x, w - e_y, w - e_z that are end points: decoded
+                # before w (raster order); (present, linear index, its sign)
+                for there, r, sr in ((i > 0, w - 1, (row >> (i - 1)) & 1 if i > 0 else 0),
+                                     (j > 0, w - nx, (rowy >> i) & 1),
+                                     (k > 0, w - sz, (rowz >> i) & 1)):
+                    dn = D.get(r) if there else None
+                    if dn is None:
+                        continue
+                    if sr == sw:
+                        ns, ss = ns + 1, ss + dn
+                    else:
+                        no, so = no + 1, so + dn
                 if ns:
                     cls = 1 + 32 * (ns >= 2) + _vv_bucket(ss // ns)
                 elif no:
