@@ -10,6 +10,7 @@
 #include <random>
 
 #include "codec/codelist.h"
+#include "codelist_checks.h"
 #include "mesh_checks.h"
 
 namespace isc {
@@ -93,8 +94,7 @@ TEST(Codec, ContainerRoundTripIsByteIdentical) {
   EXPECT_EQ(g.metadata, o.metadata);
   for (size_t s = 0; s < 3; ++s) {
     Mesh a = decode(f, s), b = decode(g, s);
-    EXPECT_EQ(a.positions, b.positions);
-    EXPECT_EQ(a.triangles, b.triangles);
+    test::expect_same_mesh(b, a);
   }
 }
 

@@ -11,6 +11,7 @@
 #include "codec/context.h"
 #include "codec/context_coder.h"
 #include "format/container.h"
+#include "codelist_checks.h"
 #include "mesh_checks.h"
 
 namespace isc {
@@ -115,9 +116,7 @@ TEST(Context, RoundTripEqualsDeflateForEveryM) {
       EXPECT_EQ(write_buffer(g), bytes);
       detail::CodeList a = detail::decode_code_list(f1.grid, s1, "deflate");
       detail::CodeList b = detail::decode_code_list(g.grid, g.surfaces[0], "context");
-      EXPECT_EQ(b.points, a.points);
-      EXPECT_EQ(b.symbols, a.symbols);
-      EXPECT_EQ(b.tcodes, a.tcodes);
+      test::expect_same_code_list(b, a);
       Mesh ma = decode(f1, 0), mb = decode(g, 0);
       EXPECT_EQ(mb.positions, ma.positions);
       EXPECT_EQ(mb.triangles, ma.triangles);
@@ -161,9 +160,7 @@ TEST(Context, RealEightBitVolumesTakeThePredictedTreeMode) {
       const File g = read_buffer(bytes.data(), bytes.size());
       const detail::CodeList a = detail::decode_code_list(f1.grid, f1.surfaces[0], "deflate");
       const detail::CodeList b = detail::decode_code_list(g.grid, g.surfaces[0], "context");
-      EXPECT_EQ(b.points, a.points);
-      EXPECT_EQ(b.symbols, a.symbols);
-      EXPECT_EQ(b.tcodes, a.tcodes);
+      test::expect_same_code_list(b, a);
       ++tested;
     }
   }
@@ -201,9 +198,7 @@ TEST(Context, WriterKeepsTheShorterOfBothModes) {
         s.stream[2] = c.tvalues[mode];
         EXPECT_EQ(tvalue_mode(s), mode);
         const detail::CodeList d = detail::decode_code_list(f2.grid, s, "mode " + std::to_string(mode));
-        EXPECT_EQ(d.points, list.points);
-        EXPECT_EQ(d.symbols, list.symbols);
-        EXPECT_EQ(d.tcodes, list.tcodes);
+        test::expect_same_code_list(d, list);
       }
     }
   // Both outcomes occur on these surfaces, so the comparison is exercised both ways.

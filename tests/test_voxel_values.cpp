@@ -16,6 +16,7 @@
 #include "codec/codelist.h"
 #include "codec/voxel_values.h"
 #include "format/container.h"
+#include "codelist_checks.h"
 #include "mesh_checks.h"
 
 namespace isc {
@@ -96,12 +97,9 @@ TEST(VoxelValues, DecodeToTheVolumesQValues) {
           const File g = through_bytes(fv);
           ASSERT_TRUE(g.surfaces[0].voxel_values);
           const detail::CodeList d = detail::decode_code_list(g.grid, g.surfaces[0], "voxel values");
-          EXPECT_EQ(d.points, list.points);
-          EXPECT_EQ(d.symbols, list.symbols);
-          EXPECT_EQ(d.tcodes, list.tcodes);
+          test::expect_same_code_list(d, list);
           const Mesh a = decode(fp, 0), b = decode(g, 0);
-          EXPECT_EQ(a.positions, b.positions);
-          EXPECT_EQ(a.triangles, b.triangles);
+          test::expect_same_mesh(b, a);
           ++cases;
         }
   EXPECT_EQ(cases, 80);
@@ -135,8 +133,7 @@ TEST(VoxelValues, WriterKeepsThemExactlyWhenShorter) {
           }
           ++kept[sv.voxel_values];
           const Mesh a = decode(fp, 0), b = decode(through_bytes(fv), 0);
-          EXPECT_EQ(a.positions, b.positions);
-          EXPECT_EQ(a.triangles, b.triangles);
+          test::expect_same_mesh(b, a);
         }
   // Both outcomes occur (prediction wins at small m, voxel values at m = 16).
   EXPECT_GT(kept[0], 0);
@@ -293,9 +290,7 @@ TEST(VoxelValues, RealVolumesAtTheirBitDepth) {
       EXPECT_TRUE(f2.surfaces[0].voxel_values);
       const detail::CodeList a = detail::decode_code_list(f1.grid, f1.surfaces[0], "deflate");
       const detail::CodeList b = detail::decode_code_list(f2.grid, f2.surfaces[0], "voxel values");
-      EXPECT_EQ(b.points, a.points);
-      EXPECT_EQ(b.symbols, a.symbols);
-      EXPECT_EQ(b.tcodes, a.tcodes);
+      test::expect_same_code_list(b, a);
       ++tested;
     }
   }
