@@ -22,6 +22,7 @@
 
 #include "codec/codelist.h"
 #include "codec/context_coder.h"
+#include "codec/voxel_values.h"
 #include "format/bytes.h"
 #include "format/container.h"
 #include "sha256.h"
@@ -1707,6 +1708,126 @@ void add_invalid_codec2(Suite& s) {
                ErrorCode::TValueRange, range);
 }
 
+// §6.4.8 with an inconsistent edge set (§10.4): stream 2 is read with the
+// signs of §10.4's pseudocode paths, which define them for every edge set, so
+// a decoder that takes them along other paths reads it differently. Codec 2
+// derives most symbol bits by the square rule (§6.4.4), so only some edge sets
+// can be written: the search toggles each edge of the corner ball's list and
+// keeps, per path, the one that codec 2 can write and that changes the path
+// signs of the most end points (an x-edge within a row, a y-edge of column 0,
+// a z-edge of the corner column). The end values are the volume's, mirrored
+// about c (the same distance d) where the path signs differ from the volume's,
+// and the q-values follow from them (§6.4.8: 0 on an edge whose ends have the
+// same sign). The decoder reads stream 2 to its end, then rejects the edge set.
+void add_invalid_codec2_voxels_inconsistent(Suite& s) {
+  const Volume v = make_volume<uint8_t>({8, 7, 6}, VoxelType::U8, [](auto i, auto j, auto k) {
+    return clampv<uint8_t>(230.0 - 9.0 * double(d2(i, j, k, 2, 2, 4)) / 4.0 + double((i * 5 + j * 3 + k) % 7));
+  });
+  const double c = 150.5, cc = std::ceil(c);
+  const int m = 8;
+  const File base = codec2_encode(v, {c}, m, false, true);
+  const Grid& g = base.grid;
+  const bool origin_inside = base.surfaces[0].origin_inside;
+  const uint32_t nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  const auto at = [&](uint32_t i, uint32_t j, uint32_t k) { return size_t(i) + nx * (size_t(j) + ny * size_t(k)); };
+  const detail::CodeList orig = detail::decode_code_list(g, base.surfaces[0], "generator");
+  std::vector<uint8_t> sym0(size_t(nx) * ny * nz, 0);
+  for (size_t p = 0; p < orig.points.size(); ++p)
+    sym0[at(orig.points[p][0], orig.points[p][1], orig.points[p][2])] = orig.symbols[p];
+  const char* names[3] = {"codec2_voxels_inconsistent_row.isc", "codec2_voxels_inconsistent_column.isc",
+                          "codec2_voxels_inconsistent_corner.isc"};
+  const char* where[3] = {"an x-edge within a row", "a y-edge of column 0", "a z-edge of the corner column"};
+  struct Best {
+    size_t mirrored = 0;
+    std::string at;
+    File file;
+  } best[3];
+  for (uint32_t k = 0; k < nz; ++k)
+    for (uint32_t j = 0; j < ny; ++j)
+      for (uint32_t i = 0; i < nx; ++i)
+        for (int a = 0; a < 3; ++a) {
+          const std::array<uint32_t, 3> p0{i, j, k};
+          if (p0[size_t(a)] + 1 >= g.dims[size_t(a)]) continue;
+          // Which §10.4 path the edge is on (-1: none).
+          const int path = a == 0 ? 0 : (a == 1 && i == 0) ? 1 : (a == 2 && i == 0 && j == 0) ? 2 : -1;
+          if (path < 0) continue;
+          std::vector<uint8_t> sym = sym0;
+          sym[at(i, j, k)] ^= uint8_t(1 << a);
+          // §10.4 signs along the pseudocode's paths.
+          std::vector<uint8_t> S(sym.size(), 0);
+          for (uint32_t z = 0; z < nz; ++z)
+            for (uint32_t y = 0; y < ny; ++y)
+              for (uint32_t x = 0; x < nx; ++x)
+                S[at(x, y, z)] = x > 0   ? uint8_t(S[at(x - 1, y, z)] ^ (sym[at(x - 1, y, z)] & 1))
+                                 : y > 0 ? uint8_t(S[at(0, y - 1, z)] ^ ((sym[at(0, y - 1, z)] >> 1) & 1))
+                                 : z > 0 ? uint8_t(S[at(0, 0, z - 1)] ^ ((sym[at(0, 0, z - 1)] >> 2) & 1))
+                                         : uint8_t(origin_inside);
+          const detail::VoxelValueFn values = [&](uint32_t x, uint32_t y, uint32_t z) {
+            const double w = v.value(at(x, y, z));
+            if ((w >= c) == bool(S[at(x, y, z)])) return w;
+            return w >= c ? cc - 1 - (w - cc) : cc + (cc - 1 - w);  // the same d on the other side
+          };
+          // The edited list in octree order, its q-values from the values.
+          std::vector<std::pair<uint64_t, std::array<uint32_t, 3>>> order;
+          for (uint32_t z = 0; z < nz; ++z)
+            for (uint32_t y = 0; y < ny; ++y)
+              for (uint32_t x = 0; x < nx; ++x)
+                if (sym[at(x, y, z)]) order.push_back({detail::morton_key(x, y, z), {x, y, z}});
+          std::sort(order.begin(), order.end());
+          detail::CodeList l;
+          std::vector<uint8_t> flipped(sym.size(), 0);  // end points whose values are mirrored
+          for (const auto& [key, q0] : order) {
+            (void)key;
+            const uint8_t sp = sym[at(q0[0], q0[1], q0[2])];
+            l.points.push_back(q0);
+            l.symbols.push_back(sp);
+            for (int b = 0; b < 3; ++b) {
+              if (!(sp & (1 << b))) continue;
+              const uint32_t x1 = q0[0] + (b == 0), y1 = q0[1] + (b == 1), z1 = q0[2] + (b == 2);
+              const double v0 = values(q0[0], q0[1], q0[2]), v1 = values(x1, y1, z1);
+              flipped[at(q0[0], q0[1], q0[2])] |= uint8_t(v0 != v.value(at(q0[0], q0[1], q0[2])));
+              flipped[at(x1, y1, z1)] |= uint8_t(v1 != v.value(at(x1, y1, z1)));
+              if (S[at(q0[0], q0[1], q0[2])] == S[at(x1, y1, z1)]) {
+                l.tcodes.push_back(0);
+                continue;
+              }
+              const double q = std::floor((c - v0) / (v1 - v0) * double(1u << m));
+              l.tcodes.push_back(uint16_t(std::min(q, double((1u << m) - 1))));
+            }
+          }
+          const size_t mirrored = size_t(std::count(flipped.begin(), flipped.end(), uint8_t(1)));
+          if (mirrored <= best[path].mirrored) continue;
+          Surface x;
+          try {
+            x = detail::pack_surface(g, l, c, m, origin_inside, 9, Codec::Context);
+          } catch (const Error&) {
+            continue;  // a derived symbol bit would differ (§6.4.4): codec 2 cannot write this edge set
+          }
+          x.stream[2] = detail::voxel_values_encode(g, l, c, m, origin_inside, values);
+          if (x.stream[2].empty()) die(std::string(names[path]) + ": values not codable");
+          x.voxel_values = true;
+          x.triangle_count = base.surfaces[0].triangle_count;
+          best[path].mirrored = mirrored;
+          best[path].at = "(" + std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(k) + ")";
+          best[path].file = base;
+          best[path].file.surfaces[0] = x;
+        }
+  for (int p = 0; p < 3; ++p) {
+    if (best[p].mirrored == 0) die(std::string(names[p]) + ": no edge set that codec 2 can write");
+    s.bad_decode(names[p],
+                 std::string("§6.4.8, §10.4: u8 8x7x6 ball at the grid's corner, isovalue 150.5, m = 8, stream 2 as "
+                             "voxel values; ") +
+                     where[p] + ", at " + best[p].at + ", is toggled, so the sides of " +
+                     std::to_string(best[p].mirrored) + (best[p].mirrored == 1 ? " end point follow" : " end points follow") +
+                     " §10.4's paths and not the volume (values mirrored about c); stream 2 decodes to its end, then "
+                     "the edge set is inconsistent" +
+                     (p == 2 ? " (a decoder that takes column 0 from the slice below through z-edges reads stream 2 "
+                               "differently)"
+                             : ""),
+                 ErrorCode::EdgeSetInconsistent, best[p].file);
+  }
+}
+
 std::vector<OutputFile> generate() {
   Suite s;
   add_voxel_types(s);
@@ -1733,6 +1854,7 @@ std::vector<OutputFile> generate() {
   add_invalid_code_list(s, base);
   add_invalid_meta(s, b);
   add_invalid_codec2(s);
+  add_invalid_codec2_voxels_inconsistent(s);
 
   std::vector<OutputFile> out;
   std::string json = "{\n  \"format_version\": \"" + std::to_string(kFormatVersionMajor) + "." +

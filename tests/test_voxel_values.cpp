@@ -269,6 +269,65 @@ TEST(VoxelValues, DecodingRules) {
   }
 }
 
+// §6.4.8 sides on an inconsistent edge set (the three codec2_voxels_inconsistent
+// vectors of conformance/): stream 2 is read to its end with the signs of
+// §10.4's paths; an edge whose ends have the same path sign gets q = 0; then
+// §10.4 rejects the edge set. In the corner vector some crossed edges have
+// ends of the same path sign, and the path signs of column 0 (from the
+// y-edges) differ from those through the z-edges from the slice below, which
+// a decoder must not use.
+TEST(VoxelValues, InconsistentEdgeSetsTakeTheSidesOfTheSpecPaths) {
+  for (const char* name : {"row", "column", "corner"}) {
+    SCOPED_TRACE(name);
+    const std::string path =
+        std::string(ISC_SOURCE_DIR) + "/conformance/invalid/codec2_voxels_inconsistent_" + name + ".isc";
+    const File f = read_file(path);
+    ASSERT_TRUE(f.surfaces[0].voxel_values);
+    const detail::CodeList l = detail::decode_code_list(f.grid, f.surfaces[0], path);  // stream 2 to its end
+    const uint32_t nx = f.grid.dims[0], ny = f.grid.dims[1], nz = f.grid.dims[2];
+    const auto at = [&](uint32_t i, uint32_t j, uint32_t k) { return size_t(i) + nx * (size_t(j) + ny * size_t(k)); };
+    std::vector<uint8_t> sym(size_t(nx) * ny * nz, 0), S(sym.size(), 0), Z(sym.size(), 0);
+    for (size_t p = 0; p < l.points.size(); ++p) sym[at(l.points[p][0], l.points[p][1], l.points[p][2])] = l.symbols[p];
+    for (uint32_t k = 0; k < nz; ++k)
+      for (uint32_t j = 0; j < ny; ++j)
+        for (uint32_t i = 0; i < nx; ++i) {
+          S[at(i, j, k)] = i > 0   ? uint8_t(S[at(i - 1, j, k)] ^ (sym[at(i - 1, j, k)] & 1))
+                           : j > 0 ? uint8_t(S[at(0, j - 1, k)] ^ ((sym[at(0, j - 1, k)] >> 1) & 1))
+                           : k > 0 ? uint8_t(S[at(0, 0, k - 1)] ^ (sym[at(0, 0, k - 1)] >> 2))
+                                   : uint8_t(f.surfaces[0].origin_inside);
+          // Column 0 through z-edges instead (rows as before).
+          Z[at(i, j, k)] = i > 0   ? uint8_t(Z[at(i - 1, j, k)] ^ (sym[at(i - 1, j, k)] & 1))
+                           : k > 0 ? uint8_t(Z[at(0, j, k - 1)] ^ (sym[at(0, j, k - 1)] >> 2))
+                           : j > 0 ? uint8_t(Z[at(0, j - 1, k)] ^ ((sym[at(0, j - 1, k)] >> 1) & 1))
+                                   : uint8_t(f.surfaces[0].origin_inside);
+        }
+    size_t t = 0, same_side = 0;
+    for (size_t p = 0; p < l.points.size(); ++p)
+      for (int a = 0; a < 3; ++a) {
+        if (!(l.symbols[p] & (1 << a))) continue;
+        const auto& q = l.points[p];
+        const size_t w0 = at(q[0], q[1], q[2]), w1 = at(q[0] + (a == 0), q[1] + (a == 1), q[2] + (a == 2));
+        if (S[w0] == S[w1]) {
+          ++same_side;
+          EXPECT_EQ(l.tcodes[t], 0) << "edge " << t;
+        } else {
+          EXPECT_GT(l.tcodes[t], 0) << "edge " << t;  // the ball's values never cross at t = 0 exactly
+        }
+        ++t;
+      }
+    if (std::string(name) == "corner") {
+      EXPECT_GT(same_side, 0u);
+      EXPECT_NE(S, Z);
+    }
+    try {
+      decode(f, 0);
+      ADD_FAILURE() << "decodes";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::EdgeSetInconsistent) << e.what();
+    }
+  }
+}
+
 // Real volumes (skipped without them): the 16-bit CT at m = 16 and the 8-bit
 // MRI at m = 8 take voxel values, and decode to the volume's code list.
 TEST(VoxelValues, RealVolumesAtTheirBitDepth) {
