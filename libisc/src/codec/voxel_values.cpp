@@ -3,7 +3,8 @@
 // time, as §10.4 derives the signs; each value is coded as its distance from
 // the isovalue on its own side, with contexts from the values of its lower
 // neighbours along x, y and z. Memory: two slices of bitmaps (O(nx*ny/64)
-// words each) plus O(surface), as in polygonization.
+// words each) with their points by row, three rows of distances by x (O(nx))
+// plus O(surface), as in polygonization.
 #include "codec/voxel_values.h"
 
 #include <algorithm>
@@ -32,6 +33,12 @@ inline int half_octave(uint64_t x) {
   return std::min(2 * (b - 1) + int((x >> (b - 2)) & 1), 31);
 }
 
+// floor(x / n) for n = 1..3 and x < 2^32, by a multiplication (x * 0xAAAAAAAB >> 33 is x / 3).
+inline uint64_t div_small(uint64_t x, int n) {
+  static constexpr uint64_t kRecip[4] = {0, uint64_t(1) << 33, uint64_t(1) << 32, 0xAAAAAAABull};
+  return (x * kRecip[n]) >> 33;
+}
+
 struct SlicePt {
   uint32_t i, j, v, sym;  // coordinates in the slice, first vertex (§10.3), symbol
 };
@@ -41,7 +48,8 @@ struct VSlice {
   std::vector<uint64_t> X, Y, Z, S, End;  // ny rows of W words
   std::vector<uint32_t> rank;             // end points before each word
   std::vector<uint32_t> d;                // distance of each end point, raster order
-  std::vector<SlicePt> pts;
+  std::vector<SlicePt> pts;               // the slice's points by row (any order within a row)
+  std::vector<uint32_t> row;              // ny + 1: the points of row j are pts[row[j] .. row[j + 1])
 };
 
 template <bool kEncode>
@@ -85,7 +93,9 @@ class Sweep {
     for (VSlice& s : sl_) {
       for (auto* b : {&s.X, &s.Y, &s.Z, &s.S, &s.End}) b->assign(size_t(ny_) * W_, 0);
       s.rank.assign(size_t(ny_) * W_ + 1, 0);
+      s.row.assign(size_t(ny_) + 1, 0);
     }
+    for (auto* r : {&rowd_[0], &rowd_[1], &rowb_}) r->assign(size_t(W_) * 64 + 1, 0);
     VSlice* cur = &sl_[0];
     VSlice* prev = &sl_[1];
     bool have_prev = false, prev_empty = false;
@@ -102,7 +112,6 @@ class Sweep {
       ends(*cur, below);
       values(*cur, below);
       if (!eligible) return;
-      crossings(*cur, below);
       have_prev = true;
     }
   }
@@ -113,7 +122,13 @@ class Sweep {
     std::fill(s.X.begin(), s.X.end(), 0);
     std::fill(s.Y.begin(), s.Y.end(), 0);
     std::fill(s.Z.begin(), s.Z.end(), 0);
-    s.pts.assign(b, e);
+    // A counting sort by row (the crossings of §6.4.8 are taken row by row).
+    std::fill(s.row.begin(), s.row.end(), 0);
+    for (const SlicePt* p = b; p != e; ++p) ++s.row[p->j + 1];
+    for (uint32_t j = 0; j < ny_; ++j) s.row[j + 1] += s.row[j];
+    s.pts.resize(size_t(e - b));
+    fill_.assign(s.row.begin(), s.row.end() - 1);
+    for (const SlicePt* p = b; p != e; ++p) s.pts[fill_[p->j]++] = *p;
     for (const SlicePt& p : s.pts) {
       const size_t w = p.j * W_ + p.i / 64;
       const uint64_t bit = uint64_t(1) << (p.i % 64);
@@ -169,41 +184,52 @@ class Sweep {
     return (s.End[j * W + i / 64] >> (i % 64)) & 1;
   }
   static bool sign_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) { return (s.S[j * W + i / 64] >> (i % 64)) & 1; }
-  static uint32_t d_at(const VSlice& s, size_t W, uint32_t i, uint32_t j) {
-    const size_t at = j * W + i / 64;
-    return s.d[s.rank[at] + popcount64(s.End[at] & ((uint64_t(1) << (i % 64)) - 1))];
-  }
 
-  // §6.4.8: the distances of the end points of slice s, in raster order.
+  // §6.4.8: the distances of the end points of slice s, in raster order, and
+  // row by row the q-values of the edges whose upper end is in the row. The
+  // distances of the row, of the row before and of the same row in the slice
+  // below are held by x (rowd_, rowb_); entries of other points are stale
+  // and never used (every use is masked by, or is of, an end point).
   void values(VSlice& s, const VSlice* below) {
     uint32_t n = 0;
-    for (uint32_t j = 0; j < ny_; ++j)
-      for (size_t w = 0; w < W_; ++w)
-        for (uint64_t e = s.End[j * W_ + w]; e; e &= e - 1, ++n) {
-          const uint32_t i = uint32_t(w * 64 + __builtin_ctzll(e));
-          const bool side = sign_at(s, W_, i, j);
-          // The lower neighbours along x, y, z that are end points, summed
-          // by side with masks (whether a neighbour is one is hard to predict).
-          uint64_t same = 0, other = 0;
-          int ns = 0, no = 0;
-          const auto add = [&](bool is_end, bool nside, uint32_t nd) {
-            const uint64_t e = 0 - uint64_t(is_end), sm = e & (0 - uint64_t(nside == side));
-            same += nd & sm;
-            other += nd & (e & ~sm);
-            ns += int(sm & 1);
-            no += int((e & ~sm) & 1);
-          };
-          if (i > 0) add(end_at(s, W_, i - 1, j), sign_at(s, W_, i - 1, j), s.d[n - (n > 0)]);
-          if (j > 0) {
-            const bool e = end_at(s, W_, i, j - 1);
-            add(e, sign_at(s, W_, i, j - 1), e ? d_at(s, W_, i, j - 1) : 0);
-          }
-          if (below) {
-            const bool e = end_at(*below, W_, i, j);
-            add(e, sign_at(*below, W_, i, j), e ? d_at(*below, W_, i, j) : 0);
-          }
-          const int cls = ns ? 1 + (ns >= 2 ? 32 : 0) + half_octave(same / uint64_t(ns))
-                             : no ? 65 + half_octave(other / uint64_t(no)) : 0;
+    for (uint32_t j = 0; j < ny_; ++j) {
+      uint32_t* const dc = rowd_[j & 1].data() + 1;
+      const uint32_t* const dp = rowd_[(j & 1) ^ 1].data() + 1;
+      uint32_t* const db = rowb_.data();
+      if (below) {
+        uint32_t nb = below->rank[j * W_];
+        for (size_t w = 0; w < W_; ++w)
+          for (uint64_t e = below->End[j * W_ + w]; e; e &= e - 1) db[w * 64 + __builtin_ctzll(e)] = below->d[nb++];
+      }
+      for (size_t w = 0; w < W_; ++w) {
+        const size_t at = j * W_ + w;
+        const uint64_t E = s.End[at];
+        if (!E) continue;
+        // Bit b of these words is about the point i = 64w + b: its sign, and
+        // whether its lower neighbour along x, y, z is an end point on the
+        // same side (xs, ys, zs) or on the other (xo, yo, zo).
+        const uint64_t S = s.S[at];
+        const uint64_t Sx = (S << 1) | (w > 0 ? s.S[at - 1] >> 63 : 0);
+        const uint64_t Ex = (E << 1) | (w > 0 ? s.End[at - 1] >> 63 : 0);
+        const uint64_t Sy = j > 0 ? s.S[at - W_] : 0, Ey = j > 0 ? s.End[at - W_] : 0;
+        const uint64_t Sz = below ? below->S[at] : 0, Ez = below ? below->End[at] : 0;
+        const uint64_t xs = Ex & ~(Sx ^ S), xo = Ex & (Sx ^ S);
+        const uint64_t ys = Ey & ~(Sy ^ S), yo = Ey & (Sy ^ S);
+        const uint64_t zs = Ez & ~(Sz ^ S), zo = Ez & (Sz ^ S);
+        for (uint64_t e = E; e; e &= e - 1, ++n) {
+          const int b = __builtin_ctzll(e);
+          const uint32_t i = uint32_t(w * 64) + uint32_t(b);
+          const bool side = (S >> b) & 1;
+          // Summed with masks, not branches (whether a neighbour is an end
+          // point, and on which side, is hard to predict).
+          const auto mask = [b](uint64_t word) { return 0u - uint32_t((word >> b) & 1); };
+          const uint32_t dx = dc[int64_t(i) - 1], dy = dp[i], dz = db[i];  // dc[-1] exists (rowd_ offset)
+          const uint64_t same = uint64_t(dx & mask(xs)) + (dy & mask(ys)) + (dz & mask(zs));
+          const uint64_t other = uint64_t(dx & mask(xo)) + (dy & mask(yo)) + (dz & mask(zo));
+          const int ns = int(((xs >> b) & 1) + ((ys >> b) & 1) + ((zs >> b) & 1));
+          const int no = int(((xo >> b) & 1) + ((yo >> b) & 1) + ((zo >> b) & 1));
+          const int cls = ns ? 1 + (ns >= 2 ? 32 : 0) + half_octave(div_small(same, ns))
+                             : no ? 65 + half_octave(div_small(other, no)) : 0;
           const int ctx = (side ? kSideContexts : 0) + cls;
           uint32_t d = 0;
           if constexpr (kEncode) {
@@ -217,8 +243,30 @@ class Sweep {
             }
             d = uint32_t(dd);
           }
-          s.d[n] = code_distance(ctx, d);
+          d = code_distance(ctx, d);
+          s.d[n] = d;
+          dc[i] = d;
         }
+      }
+      // The q-values of the x-edges of row j, the y-edges from row j - 1 and
+      // the z-edges from row j of the slice below.
+      const uint16_t top = uint16_t((1u << m_) - 1);
+      for (uint32_t t = s.row[j]; t < s.row[j + 1]; ++t) {
+        const SlicePt& p = s.pts[t];
+        if (p.sym & 1) q[p.v] = crossing(s, p.i, j, dc[p.i], s, p.i + 1, j, dc[p.i + 1], top);
+      }
+      if (j > 0)
+        for (uint32_t t = s.row[j - 1]; t < s.row[j]; ++t) {
+          const SlicePt& p = s.pts[t];
+          if (p.sym & 2) q[p.v + (p.sym & 1)] = crossing(s, p.i, j - 1, dp[p.i], s, p.i, j, dc[p.i], top);
+        }
+      if (below)
+        for (uint32_t t = below->row[j]; t < below->row[j + 1]; ++t) {
+          const SlicePt& p = below->pts[t];
+          if (p.sym & 4)
+            q[p.v + (p.sym & 1) + ((p.sym >> 1) & 1)] = crossing(*below, p.i, j, db[p.i], s, p.i, j, dc[p.i], top);
+        }
+    }
   }
 
   // §6.4.8 binarization: u = d + 1 = 2^k + f; k in unary (no stop bit at 16),
@@ -243,11 +291,9 @@ class Sweep {
     while (k < kMaxVK && bit(vk[k], kt > k)) ++k;
     BitModel* const vt = vt_ + (ctx * (kMaxVK + 1) + k) * 4;
     uint32_t r = 1;
-    for (int i = k - 1; i >= 0; --i) {
-      const int top = k - 1 - i;
-      BitModel& model = top == 0 ? vt[1] : top == 1 ? vt[2 + (r & 1)] : vr_[k * 16 + i];
-      r = (r << 1) | uint32_t(bit(model, int(u >> i) & 1));
-    }
+    if (k >= 1) r = 2 | uint32_t(bit(vt[1], int(u >> (k - 1)) & 1));
+    if (k >= 2) r = (r << 1) | uint32_t(bit(vt[2 + (r & 1)], int(u >> (k - 2)) & 1));
+    for (int i = k - 3; i >= 0; --i) r = (r << 1) | uint32_t(bit(vr_[k * 16 + i], int(u >> i) & 1));
     if constexpr (!kEncode) dec->set(rg);
     return r - 1;
   }
@@ -260,29 +306,18 @@ class Sweep {
   bool padding(uint32_t i, uint32_t j, uint32_t k) const {
     return padded_ && (i == 0 || j == 0 || k == 0 || i + 1 == nx_ || j + 1 == ny_ || k + 1 == nz_);
   }
-  // §6.4.8 q of the edge from (i0, j0) of s0 to (i1, j1) of s1, lower end first.
-  uint16_t crossing(const VSlice& s0, uint32_t i0, uint32_t j0, const VSlice& s1, uint32_t i1, uint32_t j1) const {
-    const uint16_t top = uint16_t((1u << m_) - 1);
+  // §6.4.8 q of the edge from (i0, j0) of s0 to (i1, j1) of s1, lower end
+  // first, with distances d0 and d1 (not read at padding points).
+  uint16_t crossing(const VSlice& s0, uint32_t i0, uint32_t j0, uint32_t d0, const VSlice& s1, uint32_t i1, uint32_t j1,
+                    uint32_t d1, uint16_t top) const {
     if (padding(i0, j0, s0.k)) return top;  // §8.3: the inside end is p + e_a
     if (padding(i1, j1, s1.k)) return 0;
     const bool a = sign_at(s0, W_, i0, j0), b = sign_at(s1, W_, i1, j1);
     if (a == b) return 0;  // the edge set is inconsistent; §10.4 rejects the surface
-    const double v0 = value_of(a, d_at(s0, W_, i0, j0)), v1 = value_of(b, d_at(s1, W_, i1, j1));
+    const double v0 = value_of(a, d0), v1 = value_of(b, d1);
     // §8.2 (t is in [0, 1] here, never NaN): q = min(floor(t * 2^m), 2^m - 1).
     const double q = std::floor((c_ - v0) / (v1 - v0) * double(uint32_t(1) << m_));
     return q >= double(top) ? top : uint16_t(q);
-  }
-
-  // The q-values of the x- and y-edges of slice s and of the z-edges below it.
-  void crossings(const VSlice& s, const VSlice* below) {
-    for (const SlicePt& p : s.pts) {
-      uint32_t v = p.v;
-      if (p.sym & 1) q[v++] = crossing(s, p.i, p.j, s, p.i + 1, p.j);
-      if (p.sym & 2) q[v++] = crossing(s, p.i, p.j, s, p.i, p.j + 1);
-    }
-    if (below)
-      for (const SlicePt& p : below->pts)
-        if (p.sym & 4) q[p.v + (p.sym & 1) + ((p.sym >> 1) & 1)] = crossing(*below, p.i, p.j, s, p.i, p.j);
   }
 
   const CodeList& list_;
@@ -294,6 +329,8 @@ class Sweep {
   int m_;
   bool origin_inside_;
   VSlice sl_[2];
+  std::vector<uint32_t> fill_;           // load(): the counting sort's cursors
+  std::vector<uint32_t> rowd_[2], rowb_;  // values(): distances of rows j and j - 1, and of row j below, by x
   BitModel vk_[kVContexts * (kMaxVK + 1)];
   BitModel vt_[kVContexts * (kMaxVK + 1) * 4];
   BitModel vr_[(kMaxVK + 1) * 16];
