@@ -3,7 +3,8 @@
 // work is isc::convert::export_file; this file only parses arguments, maps
 // errors to exit codes and prints the summary.
 //
-//   NAME IN.isc OUT.EXT [--normals] [--scale S] [--surface N] [--embed] [--force] [--quiet]
+//   NAME IN.isc OUT.EXT [--normals] [--scale S] [--surface N] [--embed] [--opacity A] [--z-up]
+//        [--force] [--quiet]
 //
 // Errors are printed as "NAME: error: MESSAGE". Exit codes (as the isc tool):
 // 0 ok, 1 usage (bad argument, wrong extension), 2 input (IN cannot be read
@@ -36,6 +37,8 @@ struct ToolSpec {
   std::vector<ExportFormat> formats;  // the output formats this tool writes
   const char* output_help;           // help text of OUT
   bool embed_option = false;         // offers --embed (.gltf)
+  bool opacity_option = false;       // offers --opacity (glTF, VRML: materials)
+  bool up_option = false;            // offers --z-up (glTF)
 };
 
 inline int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
@@ -69,6 +72,17 @@ inline int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
       ->type_name("N");
   if (spec.embed_option) {
     app.add_flag("--embed", options.embed_buffer, ".gltf: embed the buffer as a data URI instead of NAME.bin");
+  }
+  if (spec.opacity_option) {
+    app.add_option("--opacity", options.opacity,
+                   "Opacity of the surfaces around the innermost one (the highest isovalue), 0 < A <= 1; "
+                   "1: all opaque")
+        ->type_name("A")
+        ->capture_default_str();
+  }
+  if (spec.up_option) {
+    app.add_flag("--z-up", options.z_up,
+                 "The world's +z is up (NIfTI, DICOM, NRRD): a root node turns it into glTF's +Y");
   }
   app.add_flag("-f,--force", options.overwrite, "Overwrite existing outputs");
   app.add_flag("-q,--quiet", quiet, "Print nothing but errors");

@@ -14,7 +14,7 @@ namespace isc::convert::tool {
 inline ToolSpec isc2gltf_spec() {
   return {"isc2gltf", "isc2gltf: write the isosurfaces of an .isc file as glTF 2.0 (one mesh and node per surface)",
           {ExportFormat::Glb, ExportFormat::Gltf}, "Output .glb (binary) or .gltf (JSON with NAME.bin, or --embed)",
-          /*embed_option=*/true};
+          /*embed_option=*/true, /*opacity_option=*/true, /*up_option=*/true};
 }
 inline ToolSpec isc2obj_spec() {
   return {"isc2obj", "isc2obj: write the isosurfaces of an .isc file as Wavefront OBJ", {ExportFormat::Obj},
@@ -22,7 +22,7 @@ inline ToolSpec isc2obj_spec() {
 }
 inline ToolSpec isc2vrml_spec() {
   return {"isc2vrml", "isc2vrml: write the isosurfaces of an .isc file as VRML97", {ExportFormat::Vrml},
-          "Output .wrl", /*embed_option=*/false};
+          "Output .wrl", /*embed_option=*/false, /*opacity_option=*/true, /*up_option=*/false};
 }
 inline ImportToolSpec obj2isc_spec() {
   return {"obj2isc", "obj2isc: convert a Wavefront OBJ mesh into an .isc file", {".obj"}, "Input .obj file"};

@@ -72,6 +72,7 @@ int run_decode(const DecodeArgs& a) {
     if (via_convert) {
       convert::ExportOptions o;
       o.overwrite = a.force;
+      for (size_t i : indices) o.isovalues.push_back(file.surfaces[i].isovalue);  // the nesting (materials)
       convert::export_meshes(named, a.output, o);
       return;
     }

@@ -97,6 +97,13 @@ isc_reader_checks(fuel ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz 50 8
   "obj_normals_scaled|isc2obj|obj|--normals --scale 0.001"
   "wrl|isc2vrml|wrl"
   "wrl_normals_scaled|isc2vrml|wrl|--normals --scale 0.001")
+# Three nested surfaces: materials (see-through around the innermost), --z-up.
+isc_reader_checks(fuel_nested ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz "10,50,150" 8
+  "glb|isc2gltf|glb"
+  "glb_z_up_opacity|isc2gltf|glb|--z-up --opacity 0.25"
+  "gltf_opaque|isc2gltf|gltf|--opacity 1"
+  "wrl|isc2vrml|wrl"
+  "wrl_opacity|isc2vrml|wrl|--opacity 0.7")
 # Colin27 skin (Debian mricron-data), ~0.55 M vertices, 1.1 M triangles: the
 # large case. three.js's OBJ and VRML parsers take tens of
 # seconds on it, so those run once each.
@@ -107,6 +114,9 @@ isc_reader_checks(ch2 /usr/share/mricron/templates/ch2.nii.gz 30 4
   "gltf_embed_normals|isc2gltf|gltf|--embed --normals"
   "obj_normals|isc2obj|obj|--normals"
   "wrl|isc2vrml|wrl")
+# Skin and white matter in one file (runs where ../shared is absent, as in CI).
+isc_reader_checks(ch2_nested /usr/share/mricron/templates/ch2.nii.gz "30,100" 4
+  "glb_z_up|isc2gltf|glb|--z-up")
 
 # The checks themselves must be able to fail (broken files, wrong counts).
 if(EXISTS ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz)

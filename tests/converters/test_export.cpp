@@ -431,6 +431,153 @@ TEST(ExportGltf, EmptySurfacesAreOmittedAndNamesStayUnique) {
   EXPECT_FALSE(exists(dir / "empty.bin"));
 }
 
+// The sRGB transfer function decoded (IEC 61966-2-1), for the expected factors.
+double linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+// Appearance (mesh_export.h): one material per object; the surfaces are
+// nested (inside is v >= c), so the highest isovalue is the innermost: opaque
+// ivory; the others see-through with ExportOptions::opacity, in the palette's
+// colours from the inside out; all double-sided, metallic 0, roughness 0.5.
+TEST(ExportGltf, MaterialsFollowTheNesting) {
+  TempDir dir;
+  const isc::File f = sphere_file({100, 160, 128, 160});  // not in order; 160 twice
+  const ExportSummary s = isc::convert::export_file(f, dir / "nested.glb", {});
+  ASSERT_EQ(s.objects.size(), 4u);
+  const tinygltf::Model m = load_gltf(dir / "nested.glb");
+  ASSERT_EQ(m.materials.size(), 4u);
+  const double ivory[3] = {0.929, 0.890, 0.812}, sky[3] = {0.337, 0.706, 0.914}, orange[3] = {0.902, 0.624, 0.0};
+  const double* want[4] = {orange, ivory, sky, ivory};  // 100: two levels out, 160: innermost, 128: one out
+  for (size_t k = 0; k < 4; ++k) {
+    SCOPED_TRACE(k);
+    const tinygltf::Primitive& p = m.meshes.at(k).primitives.at(0);
+    ASSERT_EQ(p.material, int(k));
+    const tinygltf::Material& mat = m.materials[k];
+    EXPECT_EQ(mat.name, m.meshes[k].name);
+    EXPECT_TRUE(mat.doubleSided);
+    EXPECT_EQ(mat.pbrMetallicRoughness.metallicFactor, 0.0);
+    EXPECT_EQ(mat.pbrMetallicRoughness.roughnessFactor, 0.5);
+    const std::vector<double>& c = mat.pbrMetallicRoughness.baseColorFactor;
+    ASSERT_EQ(c.size(), 4u);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(c[size_t(a)], linear(want[k][a]), 1e-12);
+    const bool inner = f.surfaces[k].isovalue == 160;
+    EXPECT_EQ(c[3], inner ? 1.0 : 0.4);
+    EXPECT_EQ(mat.alphaMode, inner ? "OPAQUE" : "BLEND");  // tinygltf reads a missing alphaMode as OPAQUE
+  }
+
+  // --opacity 1: every object opaque; the colours stay.
+  ExportOptions opaque;
+  opaque.opacity = 1;
+  isc::convert::export_file(f, dir / "opaque.glb", opaque);
+  const tinygltf::Model o = load_gltf(dir / "opaque.glb");
+  for (const tinygltf::Material& mat : o.materials) {
+    EXPECT_EQ(mat.alphaMode, "OPAQUE");
+    EXPECT_EQ(mat.pbrMetallicRoughness.baseColorFactor.at(3), 1.0);
+  }
+  EXPECT_NEAR(o.materials[0].pbrMetallicRoughness.baseColorFactor[0], linear(orange[0]), 1e-12);
+
+  // One surface alone is the innermost.
+  ExportOptions one;
+  one.surface = 0;
+  isc::convert::export_file(f, dir / "one.glb", one);
+  const tinygltf::Model single = load_gltf(dir / "one.glb");
+  ASSERT_EQ(single.materials.size(), 1u);
+  EXPECT_EQ(single.materials[0].alphaMode, "OPAQUE");
+  EXPECT_NEAR(single.materials[0].pbrMetallicRoughness.baseColorFactor[0], linear(ivory[0]), 1e-12);
+
+  // Meshes without isovalues: opaque, coloured in list order; with them, nested.
+  const Mesh a = strip_mesh(5), b = strip_mesh(7);
+  isc::convert::export_meshes({{"a", &a}, {"b", &b}}, dir / "plain.glb", {});
+  const tinygltf::Model plain = load_gltf(dir / "plain.glb");
+  ASSERT_EQ(plain.materials.size(), 2u);
+  EXPECT_EQ(plain.materials[0].alphaMode, "OPAQUE");
+  EXPECT_EQ(plain.materials[1].alphaMode, "OPAQUE");
+  EXPECT_NEAR(plain.materials[1].pbrMetallicRoughness.baseColorFactor[0], linear(sky[0]), 1e-12);
+  ExportOptions with_levels;
+  with_levels.isovalues = {5, 2};
+  isc::convert::export_meshes({{"a", &a}, {"b", &b}}, dir / "levels.glb", with_levels);
+  const tinygltf::Model levels = load_gltf(dir / "levels.glb");
+  EXPECT_EQ(levels.materials.at(0).alphaMode, "OPAQUE");
+  EXPECT_EQ(levels.materials.at(1).alphaMode, "BLEND");
+  with_levels.isovalues = {5};
+  try {
+    isc::convert::export_meshes({{"a", &a}, {"b", &b}}, dir / "bad.glb", with_levels);
+    ADD_FAILURE() << "accepted one isovalue for two meshes";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::InvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("1 isovalues for 2 meshes"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(exists(dir / "bad.glb"));
+}
+
+TEST(ExportGltf, OpacityOutsideZeroToOneIsRejected) {
+  TempDir dir;
+  const isc::File f = sphere_file({100, 128});
+  for (double bad : {0.0, -0.5, 1.5, std::nan("")}) {
+    SCOPED_TRACE(bad);
+    ExportOptions o;
+    o.opacity = bad;
+    for (const char* out : {"x.glb", "x.wrl"}) {
+      try {
+        isc::convert::export_file(f, dir / out, o);
+        ADD_FAILURE() << "accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.code(), ErrorCode::InvalidArgument);
+        EXPECT_NE(std::string(e.what()).find("opacity"), std::string::npos) << e.what();
+      }
+    }
+  }
+  EXPECT_TRUE(dir.list().empty());
+}
+
+// --z-up: one root node "z_up" whose matrix maps world (x, y, z) to glTF
+// (-x, z, y), a rotation; the surfaces are its children and their accessors
+// keep the world coordinates.
+TEST(ExportGltf, ZUpRootNodeTurnsWorldZIntoY) {
+  TempDir dir;
+  const isc::File f = sphere_file({100, 128});
+  isc::convert::export_file(f, dir / "flat.glb", {});
+  ExportOptions up;
+  up.z_up = true;
+  isc::convert::export_file(f, dir / "up.glb", up);
+  const tinygltf::Model flat = load_gltf(dir / "flat.glb"), m = load_gltf(dir / "up.glb");
+  ASSERT_EQ(m.nodes.size(), 3u);
+  EXPECT_EQ(m.scenes.at(0).nodes, (std::vector<int>{0}));
+  EXPECT_EQ(m.nodes[0].name, "z_up");
+  EXPECT_EQ(m.nodes[0].children, (std::vector<int>{1, 2}));
+  EXPECT_EQ(m.nodes[0].mesh, -1);
+  const std::vector<double>& M = m.nodes[0].matrix;  // column-major
+  ASSERT_EQ(M.size(), 16u);
+  const double world[3] = {1.5, -2.0, 7.25};
+  double gltf[3];
+  for (int r = 0; r < 3; ++r) gltf[r] = M[size_t(r)] * world[0] + M[size_t(4 + r)] * world[1] + M[size_t(8 + r)] * world[2];
+  EXPECT_EQ(gltf[0], -1.5);
+  EXPECT_EQ(gltf[1], 7.25);  // world +z is up
+  EXPECT_EQ(gltf[2], -2.0);  // world +y is forward
+  EXPECT_EQ(M[12], 0.0);
+  EXPECT_EQ(M[15], 1.0);
+  for (int k = 0; k < 2; ++k) {
+    const int pos = m.meshes.at(size_t(k)).primitives.at(0).attributes.at("POSITION");
+    EXPECT_EQ(accessor_data<float>(m, pos), accessor_data<float>(flat, pos));
+    EXPECT_EQ(m.accessors[size_t(pos)].minValues, flat.accessors[size_t(pos)].minValues);
+  }
+}
+
+TEST(ExportVrml, MaterialsFollowTheNesting) {
+  TempDir dir;
+  const isc::File f = sphere_file({100, 128});
+  ExportOptions o;
+  o.opacity = 0.25;
+  isc::convert::export_file(f, dir / "n.wrl", o);
+  const std::string text = read_text(dir / "n.wrl");
+  EXPECT_NE(text.find("DEF iso_100 Shape {\n  appearance Appearance { material Material { diffuseColor 0.337 0.706 "
+                      "0.914 transparency 0.75 } }"),
+            std::string::npos)
+      << text.substr(0, 300);
+  EXPECT_NE(text.find("DEF iso_128 Shape {\n  appearance Appearance { material Material { diffuseColor 0.929 0.890 "
+                      "0.812 } }"),
+            std::string::npos);
+}
+
 TEST(ExportGltf, SurfaceSelection) {
   TempDir dir;
   const isc::File f = sphere_file({128, 100});
@@ -586,7 +733,8 @@ TEST(ExportVrml, Structure) {
   EXPECT_EQ(text.rfind("#VRML V2.0 utf8\n", 0), 0u);
   EXPECT_NE(text.find("DEF iso_50_5 Shape {\n"), std::string::npos) << text;
   EXPECT_NE(text.find("DEF _9lives Shape {\n"), std::string::npos) << text;
-  const char* expected_parts[] = {"appearance Appearance { material Material { } }", "geometry IndexedFaceSet {",
+  const char* expected_parts[] = {"appearance Appearance { material Material { diffuseColor 0.929 0.890 0.812 } }",
+                                  "geometry IndexedFaceSet {",
                                   "ccw TRUE", "solid FALSE", "coord Coordinate {", "point [",
                                   "        0.25 1 0,\n", "coordIndex [", "      0, 1, 2, -1,\n",
                                   "      2, 1, 3, -1,\n", "normal Normal {", "vector [", "normalPerVertex TRUE"};
@@ -778,6 +926,12 @@ TEST(ExportTools, ExitCodesAndMessages) {
   EXPECT_TRUE(exists(dir / "b.bin"));
   EXPECT_EQ(run(gltf + " " + in + " " + (dir / "c.gltf") + " --embed -q", &out), 0) << out;
   EXPECT_FALSE(exists(dir / "c.bin"));
+  EXPECT_EQ(run(gltf + " " + in + " " + (dir / "d.gltf") + " --z-up --opacity 0.3 -q", &out), 0) << out;
+  const std::string d = read_text(dir / "d.gltf");
+  EXPECT_NE(d.find("\"name\": \"z_up\""), std::string::npos);
+  EXPECT_NE(d.find("0.3"), std::string::npos);
+  EXPECT_EQ(run(tool_path("isc2vrml") + " " + in + " " + (dir / "d.wrl") + " --opacity 0.5 -q", &out), 0) << out;
+  EXPECT_NE(read_text(dir / "d.wrl").find("transparency 0.5"), std::string::npos);
 
   // Usage errors: 1.
   EXPECT_EQ(run(gltf + " " + in, &out), 1) << out;
@@ -789,6 +943,10 @@ TEST(ExportTools, ExitCodesAndMessages) {
   EXPECT_EQ(run(gltf + " " + in + " " + (dir / "x.glb") + " --surface 2", &out), 1) << out;
   EXPECT_NE(out.find("has 2 surfaces"), std::string::npos) << out;
   EXPECT_EQ(run(gltf + " " + in + " " + (dir / "x.glb") + " --embed", &out), 1) << out;
+  EXPECT_EQ(run(gltf + " " + in + " " + (dir / "x.glb") + " --opacity 1.5", &out), 1) << out;
+  EXPECT_NE(out.find("opacity 1.5: must be greater than 0 and at most 1"), std::string::npos) << out;
+  EXPECT_EQ(run(tool_path("isc2obj") + " " + in + " " + (dir / "x.obj") + " --opacity 0.5", &out), 1) << out;
+  EXPECT_EQ(run(tool_path("isc2vrml") + " " + in + " " + (dir / "x.wrl") + " --z-up", &out), 1) << out;
   EXPECT_EQ(run(tool_path("isc2obj") + " " + in + " " + (dir / "x.obj") + " --embed", &out), 1) << out;
   EXPECT_EQ(run(tool_path("isc2obj") + " " + in + " " + (dir / "x.wrl"), &out), 1) << out;
   EXPECT_EQ(run(tool_path("isc2vrml") + " " + in + " " + (dir / "x.glb"), &out), 1) << out;

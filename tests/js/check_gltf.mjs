@@ -5,7 +5,9 @@
 //  2. three.js's GLTFLoader (GLTFLoader.parse under Node), whose meshes must
 //     have the vertex and triangle counts given on the command line.
 // Usage: node check_gltf.mjs FILE.glb|FILE.gltf [--vertices N] [--triangles N]
-//        [--objects N] [--normals]
+//        [--objects N] [--normals] [--transparent N] [--double-sided] [--z-up]
+// --transparent N: N meshes have a see-through material; --double-sided:
+// every material is; --z-up: the scene's nodes turn world +z into +Y.
 // External buffers (NAME.bin) are read from FILE's folder.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -80,4 +82,24 @@ const data = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteL
 const gltf = await new Promise((resolve, reject) => loader.parse(data, dir + path.sep, resolve, reject))
   .catch((e) => fail(TOOL, `three.js GLTFLoader: ${e && e.message ? e.message : e}`));
 checkCounts(TOOL, `three.js r${THREE.REVISION} GLTFLoader`, args, countMeshes(gltf.scene));
+if (args.zUp) {
+  // --z-up: the scene shows world +z as +Y and world +y as +Z, and world x
+  // as -X: the box of the meshes in the scene against that of the accessors.
+  const local = new THREE.Box3();
+  gltf.scene.traverse((node) => {
+    if (!node.isMesh) return;
+    node.geometry.computeBoundingBox();
+    local.union(node.geometry.boundingBox);
+  });
+  gltf.scene.updateMatrixWorld(true);
+  const world = new THREE.Box3().setFromObject(gltf.scene);
+  const want = [[-local.max.x, -local.min.x], [local.min.z, local.max.z], [local.min.y, local.max.y]];
+  const have = [[world.min.x, world.max.x], [world.min.y, world.max.y], [world.min.z, world.max.z]];
+  const tol = 1e-4 * Math.max(1, ...want.flat().map(Math.abs));
+  const off = want.flatMap((w, a) => w.map((v, k) => Math.abs(v - have[a][k])));
+  if (Math.max(...off) > tol) {
+    fail(TOOL, `--z-up: scene box ${JSON.stringify(have)}, expected ${JSON.stringify(want)} from the accessors`);
+  }
+  console.log(`${TOOL}: z-up: scene X, Y, Z span world -x, z, y (${have.map((r) => r.map((v) => v.toFixed(1)).join('..')).join(', ')})`);
+}
 console.log(`${TOOL}: OK ${path.basename(file)}`);

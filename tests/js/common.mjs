@@ -45,7 +45,8 @@ export function installBrowserShims() {
 
 // FILE [--vertices N] [--triangles N] [--objects N] [--normals]
 export function parseArgs(tool, argv) {
-  const args = { file: null, vertices: null, triangles: null, objects: null, normals: false };
+  const args = { file: null, vertices: null, triangles: null, objects: null, normals: false, transparent: null,
+    doubleSided: false, zUp: false };
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i];
     const number = () => {
@@ -57,12 +58,16 @@ export function parseArgs(tool, argv) {
     else if (a === '--triangles') args.triangles = number();
     else if (a === '--objects') args.objects = number();
     else if (a === '--normals') args.normals = true;
+    else if (a === '--transparent') args.transparent = number();
+    else if (a === '--double-sided') args.doubleSided = true;
+    else if (a === '--z-up') args.zUp = true;
     else if (a.startsWith('--')) fail(tool, `unknown option ${a}`);
     else if (args.file === null) args.file = a;
     else fail(tool, `unexpected argument ${a}`);
   }
   if (args.file === null) {
-    fail(tool, 'usage: FILE [--vertices N] [--triangles N] [--objects N] [--normals]');
+    fail(tool, 'usage: FILE [--vertices N] [--triangles N] [--objects N] [--normals] [--transparent N] ' +
+      '[--double-sided] [--z-up]');
   }
   return args;
 }
@@ -73,7 +78,8 @@ export function parseArgs(tool, argv) {
 // triangles = position.count / 3, vertices = the distinct positions (the
 // vertices of an isosurface lie on distinct grid edges, so they differ).
 export function countMeshes(root) {
-  const result = { objects: 0, vertices: 0, triangles: 0, withNormals: 0, maxNormalError: 0, names: [] };
+  const result = { objects: 0, vertices: 0, triangles: 0, withNormals: 0, maxNormalError: 0, names: [],
+    transparent: 0, doubleSided: 0, opacities: [] };
   root.traverse((node) => {
     if (!node.isMesh) return;
     const g = node.geometry;
@@ -81,6 +87,14 @@ export function countMeshes(root) {
     if (!pos) return;
     result.objects += 1;
     result.names.push(node.name);
+    // Materials as the loader built them: see-through (transparent, opacity
+    // below 1) and double-sided (THREE.DoubleSide is 2).
+    const m = Array.isArray(node.material) ? node.material[0] : node.material;
+    if (m) {
+      if (m.transparent && m.opacity < 1) result.transparent += 1;
+      if (m.side === 2) result.doubleSided += 1;
+      result.opacities.push(Number(m.opacity.toFixed(3)));
+    }
     if (g.index) {
       result.vertices += pos.count;
       result.triangles += g.index.count / 3;
@@ -112,12 +126,17 @@ export function checkCounts(tool, label, args, got, { normalsFromFile = true } =
   expect('objects', args.objects, got.objects);
   expect('vertices', args.vertices, got.vertices);
   expect('triangles', args.triangles, got.triangles);
+  expect('see-through objects', args.transparent, got.transparent);
+  if (args.doubleSided && got.doubleSided !== got.objects) {
+    problems.push(`double-sided: ${got.doubleSided} of ${got.objects} materials`);
+  }
   if (normalsFromFile && args.normals) {
     if (got.withNormals !== got.objects) problems.push(`normals: ${got.withNormals} of ${got.objects} meshes have them`);
     if (got.maxNormalError > 1e-6) problems.push(`normals: length off 1 by up to ${got.maxNormalError}`);
   }
   console.log(`${tool}: ${label}: ${got.objects} object(s) [${got.names.join(', ')}], ` +
     `${got.vertices} vertices, ${got.triangles} triangles` +
-    (got.withNormals ? `, normals (max |len-1| ${got.maxNormalError.toExponential(2)})` : ''));
+    (got.withNormals ? `, normals (max |len-1| ${got.maxNormalError.toExponential(2)})` : '') +
+    (got.opacities.length ? `, opacities [${got.opacities.join(', ')}], ${got.doubleSided} double-sided` : ''));
   if (problems.length) fail(tool, `${label}: ${problems.join('; ')}`);
 }

@@ -82,5 +82,16 @@ if (!checker) fail(`no reader check for ${ext}`);
 const checkArgs = [path.join(here, checker), output, '--objects', String(expected.objects),
   '--vertices', String(expected.vertices), '--triangles', String(expected.triangles)];
 if (toolOptions.includes('--normals')) checkArgs.push('--normals');
+// Materials (glTF, VRML): the exported surfaces below the highest isovalue
+// are see-through unless --opacity is 1; glTF's are all double-sided.
+if (ext !== '.obj') {
+  const o = toolOptions.indexOf('--opacity');
+  const opacity = o >= 0 ? Number(toolOptions[o + 1]) : 0.4;
+  const levels = nonEmpty.map((x) => stored[x.index].isovalue);
+  const top = Math.max(...levels);
+  checkArgs.push('--transparent', String(opacity < 1 ? levels.filter((c) => c < top).length : 0));
+  if (ext !== '.wrl') checkArgs.push('--double-sided');
+}
+if (toolOptions.includes('--z-up')) checkArgs.push('--z-up');
 const r = spawnSync(process.execPath, checkArgs, { stdio: 'inherit' });
 process.exit(r.status === null ? 1 : r.status);

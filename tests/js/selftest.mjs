@@ -47,6 +47,14 @@ const model = JSON.parse(fs.readFileSync(gltf, 'utf8'));
 const tris = model.accessors[model.meshes[0].primitives[0].indices].count / 3;
 check('good .gltf', 'check_gltf.mjs', [gltf, '--triangles', String(tris)], true);
 check('wrong triangle count', 'check_gltf.mjs', [gltf, '--triangles', String(tris + 1)], false);
+check('good .gltf: materials', 'check_gltf.mjs', [gltf, '--transparent', '0', '--double-sided'], true);
+check('see-through count', 'check_gltf.mjs', [gltf, '--transparent', '1'], false, 'see-through objects');
+check('no z-up root node', 'check_gltf.mjs', [gltf, '--z-up'], false, '--z-up');
+model.materials[0].doubleSided = false;
+fs.writeFileSync(path.join(work, 'self_onesided.gltf'), JSON.stringify(model));
+check('single-sided material', 'check_gltf.mjs', [path.join(work, 'self_onesided.gltf'), '--double-sided'], false,
+  'double-sided');
+model.materials[0].doubleSided = true;
 model.accessors[0].max[0] += 1;  // bounds no longer those of the data
 fs.writeFileSync(path.join(work, 'self_badmax.gltf'), JSON.stringify(model));
 check('POSITION max off', 'check_gltf.mjs', [path.join(work, 'self_badmax.gltf')], false, 'ACCESSOR_MAX_MISMATCH');

@@ -1,9 +1,11 @@
 // Mesh export: format selection, object names, checks, scaling and normals,
 // shared by the glTF, OBJ and VRML writers (gltf_writer.cpp, obj_writer.cpp,
 // vrml_writer.cpp).
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <set>
 #include <string>
 
@@ -41,6 +43,14 @@ void check_scale(double scale) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", scale);
     invalid(std::string("scale ") + buf + ": must be a finite number greater than 0");
+  }
+}
+
+void check_appearance(const ExportOptions& options) {
+  if (!(options.opacity > 0 && options.opacity <= 1)) {  // NaN fails too
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", options.opacity);
+    invalid(std::string("opacity ") + buf + ": must be greater than 0 and at most 1");
   }
 }
 
@@ -224,6 +234,45 @@ std::string sanitize_utf8(const std::string& name) {
   return out;
 }
 
+double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+std::vector<Appearance> appearances(const Prepared& p, const ExportOptions& options) {
+  // Ivory for the innermost, then Okabe and Ito's colour-blind-safe palette
+  // (sRGB, "Color Universal Design", 2008) from the inside out.
+  static constexpr double kIvory[3] = {0.929, 0.890, 0.812};
+  static constexpr double kPalette[7][3] = {
+      {0.337, 0.706, 0.914},  // sky blue
+      {0.902, 0.624, 0.000},  // orange
+      {0.000, 0.620, 0.451},  // bluish green
+      {0.941, 0.894, 0.259},  // yellow
+      {0.000, 0.447, 0.698},  // blue
+      {0.835, 0.369, 0.000},  // vermillion
+      {0.800, 0.475, 0.655},  // reddish purple
+  };
+  const size_t n = p.meshes.size();
+  std::vector<Appearance> out(n);
+  bool known = true;
+  for (const PreparedMesh& m : p.meshes) known = known && !std::isnan(m.isovalue);
+  // rank[k]: 0 for the innermost objects, then 1, 2, ... by decreasing isovalue
+  // (equal isovalues share a rank); without isovalues, the list order.
+  std::vector<size_t> rank(n);
+  if (known) {
+    std::vector<double> levels;
+    for (const PreparedMesh& m : p.meshes) levels.push_back(m.isovalue);
+    std::sort(levels.begin(), levels.end(), std::greater<double>());
+    levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+    for (size_t k = 0; k < n; ++k)
+      rank[k] = size_t(std::find(levels.begin(), levels.end(), p.meshes[k].isovalue) - levels.begin());
+  } else {
+    for (size_t k = 0; k < n; ++k) rank[k] = k;
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const double* c = rank[k] == 0 ? kIvory : kPalette[(rank[k] - 1) % 7];
+    out[k] = {{c[0], c[1], c[2]}, known && rank[k] > 0 ? options.opacity : 1.0};
+  }
+  return out;
+}
+
 Prepared prepare(const std::vector<NamedMesh>& meshes, const std::vector<size_t>& sources,
                  const ExportOptions& options) {
   check_scale(options.scale);
@@ -250,6 +299,7 @@ Prepared prepare(const std::vector<NamedMesh>& meshes, const std::vector<size_t>
     PreparedMesh pm;
     pm.name = nm.name;
     pm.source = sources[k];
+    if (!options.isovalues.empty()) pm.isovalue = options.isovalues[k];
     pm.mesh = &m;
     if (options.scale != 1.0) {
       pm.scaled.resize(m.positions.size());
@@ -279,6 +329,9 @@ ExportSummary export_meshes(const std::vector<NamedMesh>& meshes, const std::str
                             const ExportOptions& options) {
   const ExportFormat format = format_or_throw(out_path);
   check_scale(options.scale);
+  check_appearance(options);
+  if (!options.isovalues.empty() && options.isovalues.size() != meshes.size())
+    invalid(std::to_string(options.isovalues.size()) + " isovalues for " + std::to_string(meshes.size()) + " meshes");
   check_outputs_absent(out_path, options);
   std::vector<NamedMesh> named = meshes;
   std::vector<size_t> sources(meshes.size());
@@ -291,9 +344,12 @@ ExportSummary export_meshes(const std::vector<NamedMesh>& meshes, const std::str
   return write_prepared(detail::prepare(named, sources, options), format, out_path, options);
 }
 
-ExportSummary export_file(const File& file, const std::string& out_path, const ExportOptions& options) {
+ExportSummary export_file(const File& file, const std::string& out_path, const ExportOptions& given) {
   const ExportFormat format = format_or_throw(out_path);
-  check_scale(options.scale);
+  check_scale(given.scale);
+  check_appearance(given);
+  ExportOptions options = given;
+  options.isovalues.clear();
   const size_t count = file.surfaces.size();
   std::vector<size_t> indices;
   if (options.surface) {
@@ -324,6 +380,7 @@ ExportSummary export_file(const File& file, const std::string& out_path, const E
     }
     named[k].name = name;
     named[k].mesh = &decoded[k];
+    options.isovalues.push_back(file.surfaces[i].isovalue);
   }
   return write_prepared(detail::prepare(named, indices, options), format, out_path, options);
 }

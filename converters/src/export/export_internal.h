@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ struct PreparedMesh {
   const Mesh* mesh = nullptr;
   std::vector<float> scaled;   // positions times scale; empty when scale == 1
   std::vector<float> normals;  // unit vertex normals; empty without ExportOptions::normals
+  double isovalue = std::numeric_limits<double>::quiet_NaN();  // NaN: not known
 
   size_t vertex_count() const { return mesh->vertex_count(); }
   size_t triangle_count() const { return mesh->triangle_count(); }
@@ -42,6 +44,16 @@ struct Prepared {
 // index reported for meshes[k].
 Prepared prepare(const std::vector<NamedMesh>& meshes, const std::vector<size_t>& sources,
                  const ExportOptions& options);
+
+// The material of each prepared mesh (mesh_export.h, "appearance"): its
+// colour in sRGB and its opacity.
+struct Appearance {
+  double srgb[3];
+  double opacity;
+};
+std::vector<Appearance> appearances(const Prepared& p, const ExportOptions& options);
+// The sRGB transfer function decoded (IEC 61966-2-1): linear RGB for glTF.
+double srgb_to_linear(double c);
 
 // Writers. Each writes `out_path` atomically and fills summary->files.
 void write_gltf(const Prepared& p, const std::string& out_path, bool binary, const ExportOptions& options,

@@ -299,7 +299,7 @@ uint64_t planned_bytes(const Prepared& p) {
   return total;
 }
 
-tinygltf::Model build_model(const Prepared& p, ExportSummary* summary) {
+tinygltf::Model build_model(const Prepared& p, const ExportOptions& options, ExportSummary* summary) {
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = std::string("libisc ") + isc::kLibraryVersion;
@@ -308,11 +308,22 @@ tinygltf::Model build_model(const Prepared& p, ExportSummary* summary) {
   model.defaultScene = 0;
   if (p.meshes.empty()) return model;  // no buffer: glTF forbids zero-length buffers
 
+  if (options.z_up) {
+    // World +z up, +y forward: glTF (x, y, z) = (-x, z, y), a rotation
+    // (determinant +1); glTF matrices are column-major.
+    tinygltf::Node root;
+    root.name = "z_up";
+    root.matrix = {-1, 0, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 1};
+    model.nodes.push_back(root);
+    model.scenes[0].nodes.push_back(0);
+  }
+  const std::vector<Appearance> look = appearances(p, options);
   model.buffers.emplace_back();
   std::vector<unsigned char>& data = model.buffers[0].data;
   data.reserve(planned_bytes(p));
   BufferBuilder buf(data);
-  for (const PreparedMesh& m : p.meshes) {
+  for (size_t k = 0; k < p.meshes.size(); ++k) {
+    const PreparedMesh& m = p.meshes[k];
     const size_t nv = m.vertex_count(), ni = 3 * m.triangle_count();
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
@@ -348,6 +359,18 @@ tinygltf::Model build_model(const Prepared& p, ExportSummary* summary) {
                                 TINYGLTF_TYPE_SCALAR, ni);
 
     const std::string name = sanitize_utf8(m.name);
+    tinygltf::Material mat;
+    mat.name = name;
+    const Appearance& a = look[k];
+    mat.pbrMetallicRoughness.baseColorFactor = {srgb_to_linear(a.srgb[0]), srgb_to_linear(a.srgb[1]),
+                                                srgb_to_linear(a.srgb[2]), a.opacity};
+    mat.pbrMetallicRoughness.metallicFactor = 0.0;
+    mat.pbrMetallicRoughness.roughnessFactor = 0.5;
+    mat.doubleSided = true;  // an isosurface cut open by the grid's boundary shows its inner side
+    if (a.opacity < 1) mat.alphaMode = "BLEND";
+    model.materials.push_back(mat);
+    prim.material = static_cast<int>(model.materials.size() - 1);
+
     tinygltf::Mesh mesh;
     mesh.name = name;
     mesh.primitives.push_back(prim);
@@ -356,7 +379,12 @@ tinygltf::Model build_model(const Prepared& p, ExportSummary* summary) {
     node.name = name;
     node.mesh = static_cast<int>(model.meshes.size() - 1);
     model.nodes.push_back(node);
-    model.scenes[0].nodes.push_back(static_cast<int>(model.nodes.size() - 1));
+    const int node_index = static_cast<int>(model.nodes.size() - 1);
+    if (options.z_up) {
+      model.nodes[0].children.push_back(node_index);
+    } else {
+      model.scenes[0].nodes.push_back(node_index);
+    }
     summary->objects.push_back({name, m.source, nv, m.triangle_count()});
   }
   buf.align4();  // byteLength a multiple of 4: no GLB padding between buffer and chunk end
@@ -385,7 +413,7 @@ void write_gltf(const Prepared& p, const std::string& out_path, bool binary, con
   }
 
   ExportSummary objects;
-  tinygltf::Model model = build_model(p, &objects);
+  tinygltf::Model model = build_model(p, options, &objects);
   const std::string bin_uri = separate_bin ? uri_escape(base_name(bin_path)) : std::string();
   if (separate_bin && !model.buffers.empty()) model.buffers[0].uri = bin_uri;
   const uint64_t buffer_bytes = model.buffers.empty() ? 0 : model.buffers[0].data.size();

@@ -51,13 +51,24 @@ void write_vrml(const Prepared& p, const std::string& out_path, const ExportOpti
   TextBuffer out(writer);
   // The header line must come first, exactly (§4.2.1).
   out.put(std::string("#VRML V2.0 utf8\n# libisc ") + isc::kLibraryVersion + "\n");
-  for (const PreparedMesh& m : p.meshes) {
+  const std::vector<Appearance> look = appearances(p, options);
+  for (size_t k = 0; k < p.meshes.size(); ++k) {
+    const PreparedMesh& m = p.meshes[k];
     const std::string name = vrml_name(m.name);
     const size_t nv = m.vertex_count(), nt = m.triangle_count();
+    char material[160];
+    std::snprintf(material, sizeof material, " Shape {\n  appearance Appearance { material Material { diffuseColor %.3f %.3f %.3f%s",
+                  double(look[k].srgb[0]), double(look[k].srgb[1]), double(look[k].srgb[2]),
+                  look[k].opacity < 1 ? " transparency " : "");
     out.put("DEF " + name);
+    out.put(material);
+    if (look[k].opacity < 1) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%.9g", 1.0 - look[k].opacity);
+      out.put(t);
+    }
     out.put(
-        " Shape {\n"
-        "  appearance Appearance { material Material { } }\n"
+        " } }\n"
         "  geometry IndexedFaceSet {\n"
         "    ccw TRUE\n"
         "    solid FALSE\n"

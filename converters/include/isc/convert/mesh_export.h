@@ -29,15 +29,33 @@
 //     printed; ExportSummary::skipped_empty counts them. A file all of whose
 //     surfaces are empty still gets written (a valid file with no object).
 //
+//   - appearance (glTF and VRML; OBJ has none): each object gets its own
+//     material, named as the object. The surfaces of one volume are nested:
+//     inside is v >= c, so the solid of a higher isovalue lies within that of
+//     a lower one. The innermost objects (those at the highest isovalue) are
+//     opaque and ivory; every other object is see-through, with opacity
+//     ExportOptions::opacity (default 0.4), and takes the next colour of the
+//     Okabe-Ito palette (sky blue, orange, bluish green, yellow, blue,
+//     vermillion, reddish purple, then again), from the inside out. Without
+//     isovalues (export_meshes without ExportOptions::isovalues) every object
+//     is opaque, coloured in list order. glTF: metallic 0, roughness 0.5,
+//     doubleSided (an isosurface cut by the grid's boundary is open, and its
+//     inner side shows through the cut), baseColorFactor in linear RGB (the
+//     palette's sRGB values decoded), alphaMode BLEND where the opacity is
+//     below 1. VRML: Material diffuseColor (sRGB) and transparency 1 - opacity.
+//
 // glTF specifics: one mesh and one node per surface, all nodes in the one
-// scene (named "isosurfaces", the default scene); POSITION (float32 VEC3)
+// scene (named "isosurfaces", the default scene), or with ExportOptions::z_up
+// children of one root node "z_up" whose matrix turns world +z into glTF's up
+// axis +Y and world +y into glTF's forward axis +Z (glTF x = -world x; a
+// rotation, so the accessors keep the world coordinates); POSITION (float32 VEC3)
 // carries exact min/max (computed from the float values written); NORMAL
 // (float32 VEC3) with ExportOptions::normals;
 // indices are UNSIGNED_SHORT when the surface has at most 65535 vertices,
 // UNSIGNED_INT otherwise (so the primitive-restart values 65535 and
 // 2^32 - 1 never occur); bufferViews carry target ARRAY_BUFFER or
-// ELEMENT_ARRAY_BUFFER, no byteStride, and start at multiples of 4; no
-// material (the glTF default material); asset.generator "libisc <version>".
+// ELEMENT_ARRAY_BUFFER, no byteStride, and start at multiples of 4;
+// asset.generator "libisc <version>".
 // OBJ: "# libisc <version>", then per surface "o NAME", "v x y z" (%.9g, which
 // round-trips every float32), with normals "vn x y z" and faces
 // "f a//a b//b c//c", without normals "f a b c"; indices 1-based and running
@@ -57,7 +75,8 @@
 // Errors (isc::Error):
 //   InvalidArgument  an extension other than the four above (the message
 //                    names it and lists the supported ones); scale not finite
-//                    or not > 0; ExportOptions::surface out of range; a mesh
+//                    or not > 0; opacity not in (0, 1]; isovalues given
+//                    for another number of meshes; ExportOptions::surface out of range; a mesh
 //                    whose arrays are not multiples of 3 or whose triangles
 //                    name a vertex out of range; a position that is not
 //                    finite after scaling; a .glb whose buffer would pass
@@ -98,6 +117,9 @@ struct ExportOptions {
   bool overwrite = false;           // replace existing outputs (CLI: --force)
   std::optional<size_t> surface;    // export_file: only this surface (CLI: --surface N)
   bool embed_buffer = false;        // .gltf: data URI instead of NAME.bin (CLI: --embed)
+  double opacity = 0.4;             // glTF, VRML: opacity of the objects around the innermost (CLI: --opacity); (0, 1]
+  bool z_up = false;                // glTF: a root node turns world +z into glTF's +Y, up (CLI: --z-up)
+  std::vector<double> isovalues;    // export_meshes: the isovalue of each mesh, for the nesting (or empty)
 };
 
 // The files an export to `out_path` writes: out_path, and for a .gltf without
