@@ -460,6 +460,8 @@ TEST(ExportGltf, MaterialsFollowTheNesting) {
     ASSERT_EQ(c.size(), 4u);
     for (int a = 0; a < 3; ++a) EXPECT_NEAR(c[size_t(a)], linear(want[k][a]), 1e-12);
     const bool inner = f.surfaces[k].isovalue == 160;
+    ASSERT_TRUE(m.nodes.at(k).extras.Has("isovalue"));
+    EXPECT_EQ(m.nodes[k].extras.Get("isovalue").GetNumberAsDouble(), f.surfaces[k].isovalue);
     EXPECT_EQ(c[3], inner ? 1.0 : 0.4);
     EXPECT_EQ(mat.alphaMode, inner ? "OPAQUE" : "BLEND");  // tinygltf reads a missing alphaMode as OPAQUE
   }
@@ -489,6 +491,7 @@ TEST(ExportGltf, MaterialsFollowTheNesting) {
   isc::convert::export_meshes({{"a", &a}, {"b", &b}}, dir / "plain.glb", {});
   const tinygltf::Model plain = load_gltf(dir / "plain.glb");
   ASSERT_EQ(plain.materials.size(), 2u);
+  EXPECT_FALSE(plain.nodes.at(0).extras.Has("isovalue"));
   EXPECT_EQ(plain.materials[0].alphaMode, "OPAQUE");
   EXPECT_EQ(plain.materials[1].alphaMode, "OPAQUE");
   EXPECT_NEAR(plain.materials[1].pbrMetallicRoughness.baseColorFactor[0], linear(sky[0]), 1e-12);

@@ -6,8 +6,10 @@
 //     have the vertex and triangle counts given on the command line.
 // Usage: node check_gltf.mjs FILE.glb|FILE.gltf [--vertices N] [--triangles N]
 //        [--objects N] [--normals] [--transparent N] [--double-sided] [--z-up]
+//        [--isovalues C,C,...]
 // --transparent N: N meshes have a see-through material; --double-sided:
-// every material is; --z-up: the scene's nodes turn world +z into +Y.
+// every material is; --z-up: the scene's nodes turn world +z into +Y;
+// --isovalues: the meshes' userData.isovalue (from the nodes' extras), in order.
 // External buffers (NAME.bin) are read from FILE's folder.
 import fs from 'node:fs';
 import path from 'node:path';

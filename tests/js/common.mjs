@@ -46,7 +46,7 @@ export function installBrowserShims() {
 // FILE [--vertices N] [--triangles N] [--objects N] [--normals]
 export function parseArgs(tool, argv) {
   const args = { file: null, vertices: null, triangles: null, objects: null, normals: false, transparent: null,
-    doubleSided: false, zUp: false };
+    doubleSided: false, zUp: false, isovalues: null };
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i];
     const number = () => {
@@ -61,13 +61,20 @@ export function parseArgs(tool, argv) {
     else if (a === '--transparent') args.transparent = number();
     else if (a === '--double-sided') args.doubleSided = true;
     else if (a === '--z-up') args.zUp = true;
+    else if (a === '--isovalues') {
+      const v = argv[++i];
+      if (v === undefined || !v.split(',').every((x) => Number.isFinite(Number(x)))) {
+        fail(tool, `${a} needs comma-separated numbers`);
+      }
+      args.isovalues = v.split(',').map(Number);
+    }
     else if (a.startsWith('--')) fail(tool, `unknown option ${a}`);
     else if (args.file === null) args.file = a;
     else fail(tool, `unexpected argument ${a}`);
   }
   if (args.file === null) {
     fail(tool, 'usage: FILE [--vertices N] [--triangles N] [--objects N] [--normals] [--transparent N] ' +
-      '[--double-sided] [--z-up]');
+      '[--double-sided] [--z-up] [--isovalues C,C,...]');
   }
   return args;
 }
@@ -79,7 +86,7 @@ export function parseArgs(tool, argv) {
 // vertices of an isosurface lie on distinct grid edges, so they differ).
 export function countMeshes(root) {
   const result = { objects: 0, vertices: 0, triangles: 0, withNormals: 0, maxNormalError: 0, names: [],
-    transparent: 0, doubleSided: 0, opacities: [] };
+    transparent: 0, doubleSided: 0, opacities: [], isovalues: [] };
   root.traverse((node) => {
     if (!node.isMesh) return;
     const g = node.geometry;
@@ -89,6 +96,7 @@ export function countMeshes(root) {
     result.names.push(node.name);
     // Materials as the loader built them: see-through (transparent, opacity
     // below 1) and double-sided (THREE.DoubleSide is 2).
+    if (node.userData && node.userData.isovalue !== undefined) result.isovalues.push(node.userData.isovalue);
     const m = Array.isArray(node.material) ? node.material[0] : node.material;
     if (m) {
       if (m.transparent && m.opacity < 1) result.transparent += 1;
@@ -127,6 +135,9 @@ export function checkCounts(tool, label, args, got, { normalsFromFile = true } =
   expect('vertices', args.vertices, got.vertices);
   expect('triangles', args.triangles, got.triangles);
   expect('see-through objects', args.transparent, got.transparent);
+  if (args.isovalues !== null && got.isovalues.join(',') !== args.isovalues.join(',')) {
+    problems.push(`isovalues (userData): expected [${args.isovalues}], got [${got.isovalues}]`);
+  }
   if (args.doubleSided && got.doubleSided !== got.objects) {
     problems.push(`double-sided: ${got.doubleSided} of ${got.objects} materials`);
   }
@@ -137,6 +148,7 @@ export function checkCounts(tool, label, args, got, { normalsFromFile = true } =
   console.log(`${tool}: ${label}: ${got.objects} object(s) [${got.names.join(', ')}], ` +
     `${got.vertices} vertices, ${got.triangles} triangles` +
     (got.withNormals ? `, normals (max |len-1| ${got.maxNormalError.toExponential(2)})` : '') +
-    (got.opacities.length ? `, opacities [${got.opacities.join(', ')}], ${got.doubleSided} double-sided` : ''));
+    (got.opacities.length ? `, opacities [${got.opacities.join(', ')}], ${got.doubleSided} double-sided` : '') +
+    (got.isovalues.length ? `, isovalues [${got.isovalues.join(', ')}]` : ''));
   if (problems.length) fail(tool, `${label}: ${problems.join('; ')}`);
 }

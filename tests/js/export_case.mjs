@@ -90,7 +90,7 @@ if (ext !== '.obj') {
   const levels = nonEmpty.map((x) => stored[x.index].isovalue);
   const top = Math.max(...levels);
   checkArgs.push('--transparent', String(opacity < 1 ? levels.filter((c) => c < top).length : 0));
-  if (ext !== '.wrl') checkArgs.push('--double-sided');
+  if (ext !== '.wrl') checkArgs.push('--double-sided', '--isovalues', levels.join(','));
 }
 if (toolOptions.includes('--z-up')) checkArgs.push('--z-up');
 const r = spawnSync(process.execPath, checkArgs, { stdio: 'inherit' });

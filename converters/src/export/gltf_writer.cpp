@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -378,6 +379,11 @@ tinygltf::Model build_model(const Prepared& p, const ExportOptions& options, Exp
     tinygltf::Node node;
     node.name = name;
     node.mesh = static_cast<int>(model.meshes.size() - 1);
+    if (!std::isnan(m.isovalue)) {  // three.js: the node's userData.isovalue
+      tinygltf::Value::Object extras;
+      extras["isovalue"] = tinygltf::Value(m.isovalue);
+      node.extras = tinygltf::Value(extras);
+    }
     model.nodes.push_back(node);
     const int node_index = static_cast<int>(model.nodes.size() - 1);
     if (options.z_up) {

@@ -44,7 +44,8 @@
 //     palette's sRGB values decoded), alphaMode BLEND where the opacity is
 //     below 1. VRML: Material diffuseColor (sRGB) and transparency 1 - opacity.
 //
-// glTF specifics: one mesh and one node per surface, all nodes in the one
+// glTF specifics: one mesh and one node per surface (with the isovalue, when
+// known, in the node's extras: {"isovalue": c}), all nodes in the one
 // scene (named "isosurfaces", the default scene), or with ExportOptions::z_up
 // children of one root node "z_up" whose matrix turns world +z into glTF's up
 // axis +Y and world +y into glTF's forward axis +Z (glTF x = -world x; a
