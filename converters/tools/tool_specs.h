@@ -39,10 +39,15 @@ inline ImportToolSpec vrml2isc_spec() {
 // `isc convert IN OUT [options]`: argv[0] is "convert". .isc input -> the
 // exporter of OUT's extension; mesh input -> the importer of IN's extension.
 inline int run_convert(int argc, char** argv) {
-  std::vector<std::string> pos;
-  for (int i = 1; i < argc; ++i)
-    if (argv[i][0] != '-') pos.push_back(argv[i]);
+  // IN and OUT are the first two arguments with a mesh or .isc extension, so
+  // that options may come first (their values, numbers and words, have none).
   auto ext = [](const std::string& p) { return import_detail::lower_ext(p); };
+  std::vector<std::string> pos;
+  for (int i = 1; i < argc; ++i) {
+    const std::string e = ext(argv[i]);
+    const bool file = e == ".isc" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".wrl" || e == ".vrml";
+    if (argv[i][0] != '-' && file) pos.push_back(argv[i]);
+  }
   if (pos.size() >= 2) {
     const std::string in = ext(pos[0]), out = ext(pos[1]);
     if (in == ".isc") {
@@ -57,7 +62,8 @@ inline int run_convert(int argc, char** argv) {
   }
   std::fprintf(stderr,
                "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj or .wrl/.vrml\n"
-               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl [--normals] [--scale S] [--surface N] [--force]\n"
+               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl [--normals] [--scale S] [--surface N] [--opacity A]\n"
+               "      [--z-up] [--force]\n"
                "  isc convert IN.obj|.gltf|.glb|.wrl OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
                "      [--force]\n");
   return kExitUsage;

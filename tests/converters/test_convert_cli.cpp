@@ -48,6 +48,11 @@ TEST(ConvertCli, ChoosesByExtensionAndRoundTripsThroughObj) {
   EXPECT_EQ(run("convert " + d + "/a.isc " + d + "/a.obj"), 3) << "existing output without --force";
   EXPECT_EQ(run("convert " + d + "/a.isc " + d + "/a.stl"), 1) << "unsupported extension";
   EXPECT_EQ(run("convert " + d + "/missing.isc " + d + "/m.glb"), 2) << "unreadable input";
+  // Options before the files, with values: IN and OUT are found by their extensions.
+  EXPECT_EQ(run("convert --opacity 0.3 --scale 0.001 " + d + "/a.isc " + d + "/c.gltf --z-up"), 0);
+  EXPECT_TRUE(exists(d + "/c.gltf"));
+  EXPECT_EQ(run("convert --tbits 6 " + d + "/a.obj " + d + "/c.isc"), 0);
+  EXPECT_EQ(isc::read_file(d + "/c.isc").surfaces.at(0).tbits, 6);
   std::system(("rm -rf '" + d + "'").c_str());
 }
 
