@@ -46,7 +46,7 @@ struct SlicePt {
 struct VSlice {
   uint32_t k = 0;
   std::vector<uint64_t> X, Y, Z, S, End;  // ny rows of W words
-  std::vector<uint32_t> rank;             // end points before each word
+  std::vector<uint32_t> first;            // ny + 1: the end points before row j, raster order
   std::vector<uint32_t> d;                // distance of each end point, raster order
   std::vector<SlicePt> pts;               // the slice's points by row (any order within a row)
   std::vector<uint32_t> row;              // ny + 1: the points of row j are pts[row[j] .. row[j + 1])
@@ -92,7 +92,7 @@ class Sweep {
     }
     for (VSlice& s : sl_) {
       for (auto* b : {&s.X, &s.Y, &s.Z, &s.S, &s.End}) b->assign(size_t(ny_) * W_, 0);
-      s.rank.assign(size_t(ny_) * W_ + 1, 0);
+      s.first.assign(size_t(ny_) + 1, 0);
       s.row.assign(size_t(ny_) + 1, 0);
     }
     for (auto* r : {&rowd_[0], &rowd_[1], &rowb_}) r->assign(size_t(W_) * 64 + 1, 0);
@@ -172,11 +172,11 @@ class Sweep {
         s.End[at] = e;
       }
     uint32_t n = 0;
-    for (size_t at = 0; at < s.End.size(); ++at) {
-      s.rank[at] = n;
-      n += popcount64(s.End[at]);
+    for (uint32_t j = 0; j < ny_; ++j) {
+      s.first[j] = n;
+      for (size_t w = 0; w < W_; ++w) n += popcount64(s.End[j * W_ + w]);
     }
-    s.rank[s.End.size()] = n;
+    s.first[ny_] = n;
     s.d.assign(n, 0);
   }
 
@@ -197,7 +197,7 @@ class Sweep {
       const uint32_t* const dp = rowd_[(j & 1) ^ 1].data() + 1;
       uint32_t* const db = rowb_.data();
       if (below) {
-        uint32_t nb = below->rank[j * W_];
+        uint32_t nb = below->first[j];
         for (size_t w = 0; w < W_; ++w)
           for (uint64_t e = below->End[j * W_ + w]; e; e &= e - 1) db[w * 64 + __builtin_ctzll(e)] = below->d[nb++];
       }
