@@ -56,19 +56,17 @@ void write_vrml(const Prepared& p, const std::string& out_path, const ExportOpti
     const PreparedMesh& m = p.meshes[k];
     const std::string name = vrml_name(m.name);
     const size_t nv = m.vertex_count(), nt = m.triangle_count();
-    char material[160];
-    std::snprintf(material, sizeof material, " Shape {\n  appearance Appearance { material Material { diffuseColor %.3f %.3f %.3f%s",
-                  double(look[k].srgb[0]), double(look[k].srgb[1]), double(look[k].srgb[2]),
-                  look[k].opacity < 1 ? " transparency " : "");
+    // The Material of mesh_export.h's appearance: sRGB, and transparency only when see-through.
+    const Appearance& a = look[k];
+    char transparency[48] = "";
+    if (a.opacity < 1) std::snprintf(transparency, sizeof transparency, " transparency %.9g", 1.0 - a.opacity);
+    char appearance[160];
+    std::snprintf(appearance, sizeof appearance,
+                  " Shape {\n  appearance Appearance { material Material { diffuseColor %.3f %.3f %.3f%s } }\n",
+                  a.srgb[0], a.srgb[1], a.srgb[2], transparency);
     out.put("DEF " + name);
-    out.put(material);
-    if (look[k].opacity < 1) {
-      char t[32];
-      std::snprintf(t, sizeof t, "%.9g", 1.0 - look[k].opacity);
-      out.put(t);
-    }
+    out.put(appearance);
     out.put(
-        " } }\n"
         "  geometry IndexedFaceSet {\n"
         "    ccw TRUE\n"
         "    solid FALSE\n"
