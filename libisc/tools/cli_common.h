@@ -106,6 +106,8 @@ struct EncodeArgs {
   std::string codec = "context";  // isc::kDefaultCodec
   bool close = false;
   bool no_voxel_values = false;
+  bool physical = false;   // --iso in physical units: (v - scale_inter) / scale_slope stored
+  std::string series;      // DICOM SeriesInstanceUID
   std::vector<uint32_t> raw_dims;
   std::string raw_type;
   std::vector<double> raw_spacing;

@@ -7,6 +7,9 @@
 
 #include "cli_common.h"
 #include "isc/isc.h"
+#ifdef ISC_HAVE_CONVERT
+#include "isc/convert/dicom.h"
+#endif
 
 namespace isc::cli {
 namespace {
@@ -83,14 +86,37 @@ int run_encode(const EncodeArgs& a) {
 
   Progress progress(a.quiet);
   progress.show("reading " + a.input + " ...");
-  const Volume volume = input_step(a.input, [&] { return read_volume(a.input, read_opts); });
+#ifdef ISC_HAVE_CONVERT
+  const bool dicom = !read_opts.raw && convert::is_dicom_input(a.input);
+#else
+  const bool dicom = false;
+#endif
+  if (!a.series.empty() && !dicom) usage_error("--series is for DICOM input (a directory or a DICOM file)");
+  const Volume volume = input_step(a.input, [&] {
+#ifdef ISC_HAVE_CONVERT
+    if (dicom) {
+      convert::DicomReadOptions o;
+      o.series_uid = a.series;
+      return convert::read_dicom_series(a.input, o);
+    }
+#endif
+    return read_volume(a.input, read_opts);
+  });
+  // --physical: v = slope * stored + inter, so the stored isovalue is (v - inter) / slope.
+  std::vector<double> isovalues = a.isovalues;
+  if (a.physical) {
+    for (double& v : isovalues) {
+      v = (v - volume.scale_inter) / volume.scale_slope;
+      if (!std::isfinite(v)) usage_error("--physical: an isovalue is not finite in stored units");
+    }
+  }
 
   EncodeOptions options;
   options.tbits = a.tbits;
   options.codec = codec;
   options.close = a.close;
   options.voxel_values = !a.no_voxel_values;
-  add_meta(options, "source", basename_of(a.input));
+  add_meta(options, "source", dicom ? volume.source : basename_of(a.input));
   add_meta(options, "modality", volume.modality);
   add_meta(options, "description", volume.description);
   add_meta(options, "units", volume.units);
@@ -99,11 +125,11 @@ int run_encode(const EncodeArgs& a) {
   // One surface per call, so that progress can be shown per surface; the
   // surfaces of a file are encoded independently anyway (§8).
   File file;
-  const size_t n = a.isovalues.size();
+  const size_t n = isovalues.size();
   for (size_t i = 0; i < n; ++i) {
-    progress.show(format("encoding surface %zu/%zu (iso %s) ...", i + 1, n, shortest(a.isovalues[i]).c_str()));
+    progress.show(format("encoding surface %zu/%zu (iso %s) ...", i + 1, n, shortest(isovalues[i]).c_str()));
     EncodeOptions one = options;
-    one.isovalues = {a.isovalues[i]};
+    one.isovalues = {isovalues[i]};
     File part = input_step(a.input, [&] { return encode(volume, one); });
     if (part.surfaces.size() != 1) {
       throw CliError(kExitInternal, format("encode returned %zu surfaces for one isovalue", part.surfaces.size()));

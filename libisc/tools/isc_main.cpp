@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   EncodeArgs enc;
   CLI::App* encode = app.add_subcommand("encode", "Encode isosurfaces of a volume into an .isc file");
   encode->add_option("input", enc.input,
-                     "Volume: .nii, .nii.gz, .nrrd, .nhdr, .mhd, .mha, .vti, or raw voxels with --raw-dims")
+                     "Volume: .nii, .nii.gz, .nrrd, .nhdr, .mhd, .mha, .vti, a DICOM series (its directory or one "
+                     "of its files), or raw voxels with --raw-dims")
       ->required();
   encode->add_option("-o,--output", enc.output, "Output .isc file")->required();
   encode->add_option("--iso", enc.isovalues, "Isovalue(s) in stored units, comma separated (one surface each)")
@@ -62,6 +63,11 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->type_name("V[,V...]");
+  encode->add_flag("--physical", enc.physical,
+                   "The --iso values are in physical units (NIfTI scl_slope/scl_inter, DICOM RescaleSlope/"
+                   "RescaleIntercept: Hounsfield units for CT), not stored units");
+  encode->add_option("--series", enc.series, "DICOM: the SeriesInstanceUID to read when the directory holds several")
+      ->type_name("UID");
   encode->add_option("--tbits", enc.tbits, "Bits per crossing parameter t, m = 1..16 (spec §8.2)")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();

@@ -1,0 +1,725 @@
+// DICOM series -> volume (isc/convert/dicom.h).
+//
+// The files are parsed here, not by a DICOM library: Debian's GDCM, the
+// obvious choice, aborts the process on an assertion for some malformed
+// headers (pydicom's DICOMDIR test files, for one), and a reader of untrusted
+// input must answer with an error instead. Only what a volume needs is read:
+// the PS3.10 file meta information, then the top-level data elements of the
+// data set up to the pixel data, in the uncompressed transfer syntaxes
+// (implicit VR little endian, explicit VR little and big endian); sequences
+// are skipped by their lengths or delimiters, nested at most 32 deep. Every
+// length is checked against the bytes left before it is used.
+#include "isc/convert/dicom.h"
+
+#include <dirent.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "format/limits.h"
+#include "isc/error.h"
+
+namespace isc::convert {
+namespace {
+
+constexpr uint32_t tag(uint16_t g, uint16_t e) { return uint32_t(g) << 16 | e; }
+constexpr uint32_t kTransferSyntax = tag(0x0002, 0x0010), kSeriesUid = tag(0x0020, 0x000E),
+                   kSeriesDescription = tag(0x0008, 0x103E), kModality = tag(0x0008, 0x0060),
+                   kPosition = tag(0x0020, 0x0032), kOrientation = tag(0x0020, 0x0037),
+                   kPixelSpacing = tag(0x0028, 0x0030), kRows = tag(0x0028, 0x0010), kColumns = tag(0x0028, 0x0011),
+                   kBitsAllocated = tag(0x0028, 0x0100), kBitsStored = tag(0x0028, 0x0101),
+                   kPixelRepresentation = tag(0x0028, 0x0103), kSamplesPerPixel = tag(0x0028, 0x0002),
+                   kFrames = tag(0x0028, 0x0008), kIntercept = tag(0x0028, 0x1052), kSlope = tag(0x0028, 0x1053),
+                   kPhotometric = tag(0x0028, 0x0004), kPixelData = tag(0x7FE0, 0x0010);
+constexpr uint32_t kItem = tag(0xFFFE, 0xE000), kItemEnd = tag(0xFFFE, 0xE00D), kSequenceEnd = tag(0xFFFE, 0xE0DD);
+constexpr uint32_t kUndefined = 0xFFFFFFFFu;
+
+// The attributes the reader uses and their value representations (for the
+// implicit VR transfer syntax, whose elements do not carry one).
+const char* known_vr(uint32_t t) {
+  switch (t) {
+    case kRows: case kColumns: case kBitsAllocated: case kBitsStored: case kPixelRepresentation:
+    case kSamplesPerPixel:
+      return "US";
+    case kPosition: case kOrientation: case kPixelSpacing: case kIntercept: case kSlope:
+      return "DS";
+    case kFrames:
+      return "IS";
+    case kSeriesUid: case kTransferSyntax:
+      return "UI";
+    case kSeriesDescription:
+      return "LO";
+    case kModality: case kPhotometric:
+      return "CS";
+    default:
+      return nullptr;
+  }
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& what) {
+  throw Error(ErrorCode::VolumeHeader, file + ": " + what);
+}
+
+std::string hex_tag(uint32_t t) {
+  char b[16];
+  std::snprintf(b, sizeof b, "(%04X,%04X)", unsigned(t >> 16), unsigned(t & 0xFFFF));
+  return b;
+}
+
+// One parsed file: the values of the known attributes (text for strings and
+// numbers in text, the number for US), and where the pixel data is.
+struct DicomFile {
+  std::vector<uint8_t> bytes;
+  std::map<uint32_t, std::string> text;
+  std::map<uint32_t, uint32_t> us;
+  std::string transfer_syntax;
+  bool big_endian = false;
+  size_t pixel_offset = 0, pixel_length = 0;
+  bool has_pixels = false, encapsulated = false;
+};
+
+class Parser {
+ public:
+  Parser(const std::string& file, const std::vector<uint8_t>& b) : file_(file), b_(b) {}
+
+  // PS3.10 §7.1: 128-byte preamble, "DICM", then group 0002 in explicit VR
+  // little endian; the data set in the transfer syntax it names.
+  bool parse(DicomFile* out) {
+    if (b_.size() < 132 || std::memcmp(b_.data() + 128, "DICM", 4) != 0) return false;
+    size_t at = 132;
+    explicit_ = true;
+    big_ = false;
+    while (at + 4 <= b_.size() && u16(at) == 0x0002) {
+      if (!element(&at, 0, out, true)) break;
+    }
+    const std::string ts = out->transfer_syntax = trimmed(out->text[kTransferSyntax]);
+    if (ts == "1.2.840.10008.1.2") {
+      explicit_ = false;
+    } else if (ts == "1.2.840.10008.1.2.1") {
+    } else if (ts == "1.2.840.10008.1.2.2") {
+      big_ = true;
+    } else if (ts == "1.2.840.10008.1.2.1.99") {
+      fail(file_, "TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.1.99, deflated explicit VR little endian; "
+                  "only uncompressed files are read (decompress first, e.g. with gdcmconv --raw IN OUT)");
+    } else if (ts.empty()) {
+      fail(file_, "the file meta information has no TransferSyntaxUID (0002,0010)");
+    } else {
+      unsupported_ts_ = ts;  // the header may still be read (explicit VR LE), the pixels not
+    }
+    out->big_endian = big_;
+    while (at < b_.size()) {
+      if (!element(&at, 0, out, false)) break;
+    }
+    return true;
+  }
+
+  std::string unsupported_ts_;
+
+ private:
+  uint16_t u16(size_t at) const {
+    return big_ ? uint16_t(b_[at] << 8 | b_[at + 1]) : uint16_t(b_[at] | b_[at + 1] << 8);
+  }
+  uint32_t u32(size_t at) const {
+    return big_ ? uint32_t(b_[at]) << 24 | uint32_t(b_[at + 1]) << 16 | uint32_t(b_[at + 2]) << 8 | b_[at + 3]
+                : uint32_t(b_[at]) | uint32_t(b_[at + 1]) << 8 | uint32_t(b_[at + 2]) << 16 | uint32_t(b_[at + 3]) << 24;
+  }
+  [[noreturn]] void bad(size_t at, const std::string& what) const {
+    fail(file_, "byte " + std::to_string(at) + ": " + what);
+  }
+  static std::string trimmed(const std::string& v) {
+    size_t e = v.size();
+    while (e > 0 && (v[e - 1] == ' ' || v[e - 1] == '\0')) --e;
+    size_t a = 0;
+    while (a < e && v[a] == ' ') ++a;
+    return v.substr(a, e - a);
+  }
+
+  // One data element at *at; false at the end of the data set (pixel data).
+  // depth > 0: inside a sequence, where values are skipped.
+  bool element(size_t* at, int depth, DicomFile* out, bool meta) {
+    const size_t start = *at;
+    if (start + 8 > b_.size()) bad(start, "a data element header runs past the end of the file");
+    const uint32_t t = uint32_t(u16(start)) << 16 | u16(start + 2);
+    uint32_t len;
+    std::string vr;
+    size_t value;
+    if (t == kItem || t == kItemEnd || t == kSequenceEnd) {
+      bad(start, "item tag " + hex_tag(t) + " outside a sequence");
+    }
+    if (explicit_ || meta) {
+      vr.assign(reinterpret_cast<const char*>(b_.data() + start + 4), 2);
+      const bool long_form = vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" ||
+                             vr == "SQ" || vr == "UC" || vr == "UN" || vr == "UR" || vr == "UT" || vr == "SV" ||
+                             vr == "UV";
+      if (!std::isupper(static_cast<unsigned char>(vr[0])) || !std::isupper(static_cast<unsigned char>(vr[1])))
+        bad(start, "element " + hex_tag(t) + " has no value representation (explicit VR expected)");
+      if (long_form) {
+        if (start + 12 > b_.size()) bad(start, "a data element header runs past the end of the file");
+        len = u32(start + 8);
+        value = start + 12;
+      } else {
+        len = u16(start + 6);
+        value = start + 8;
+      }
+    } else {
+      len = u32(start + 4);
+      value = start + 8;
+      const char* k = known_vr(t);
+      vr = k ? k : (len == kUndefined ? "SQ" : "UN");
+    }
+    if (depth == 0 && t == kPixelData) {
+      out->has_pixels = true;
+      out->encapsulated = len == kUndefined;
+      out->pixel_offset = value;
+      out->pixel_length = len == kUndefined ? b_.size() - value : len;
+      if (len != kUndefined && len > b_.size() - value)
+        bad(start, "PixelData (7FE0,0010) is " + std::to_string(len) + " bytes, more than the " +
+                       std::to_string(b_.size() - value) + " left in the file");
+      return false;
+    }
+    if (len == kUndefined) {
+      if (vr != "SQ" && vr != "UN") bad(start, "element " + hex_tag(t) + " (" + vr + ") has an undefined length");
+      *at = skip_sequence(value, depth + 1);
+      return true;
+    }
+    if (len > b_.size() - value)
+      bad(start, "element " + hex_tag(t) + " is " + std::to_string(len) + " bytes, more than the " +
+                     std::to_string(b_.size() - value) + " left in the file");
+    if (vr == "SQ") {
+      skip_items(value, value + len, depth + 1);
+    } else if (depth == 0 && known_vr(t)) {
+      if (std::strcmp(known_vr(t), "US") == 0) {
+        if (len < 2) bad(start, "element " + hex_tag(t) + " (US) is " + std::to_string(len) + " bytes, not 2");
+        out->us[t] = u16(value);
+      } else {
+        out->text[t] = trimmed(std::string(reinterpret_cast<const char*>(b_.data() + value), len));
+      }
+    }
+    *at = value + len;
+    return true;
+  }
+
+  // Items of a sequence of defined length, [begin, end).
+  void skip_items(size_t begin, size_t end, int depth) {
+    if (depth > 32) bad(begin, "sequences nested more than 32 deep");
+    size_t at = begin;
+    while (at < end) {
+      if (at + 8 > end) bad(at, "a sequence item header runs past the end of its sequence");
+      const uint32_t t = uint32_t(u16(at)) << 16 | u16(at + 2), len = u32(at + 4);
+      if (t != kItem) bad(at, "expected an item tag (FFFE,E000) in a sequence, found " + hex_tag(t));
+      at = len == kUndefined ? skip_item_undefined(at + 8, depth) : checked_end(at + 8, len, end);
+    }
+  }
+  size_t checked_end(size_t value, uint32_t len, size_t end) const {
+    if (len > end - value) bad(value - 8, "a sequence item is longer than what holds it");
+    return value + len;
+  }
+  // A sequence of undefined length from `at`: items until (FFFE,E0DD).
+  size_t skip_sequence(size_t at, int depth) {
+    if (depth > 32) bad(at, "sequences nested more than 32 deep");
+    for (;;) {
+      if (at + 8 > b_.size()) bad(at, "a sequence of undefined length has no end (FFFE,E0DD)");
+      const uint32_t t = uint32_t(u16(at)) << 16 | u16(at + 2), len = u32(at + 4);
+      if (t == kSequenceEnd) return at + 8;
+      if (t != kItem) bad(at, "expected an item tag (FFFE,E000) in a sequence, found " + hex_tag(t));
+      at = len == kUndefined ? skip_item_undefined(at + 8, depth) : checked_end(at + 8, len, b_.size());
+    }
+  }
+  // An item of undefined length: elements until (FFFE,E00D).
+  size_t skip_item_undefined(size_t at, int depth) {
+    DicomFile ignore;
+    for (;;) {
+      if (at + 8 > b_.size()) bad(at, "an item of undefined length has no end (FFFE,E00D)");
+      const uint32_t t = uint32_t(u16(at)) << 16 | u16(at + 2);
+      if (t == kItemEnd) return at + 8;
+      if (!element(&at, depth, &ignore, false)) bad(at, "PixelData inside a sequence item");
+    }
+  }
+
+  const std::string& file_;
+  const std::vector<uint8_t>& b_;
+  bool explicit_ = true, big_ = false;
+};
+
+// Reads and parses `file`; false when it is not a PS3.10 file (no "DICM").
+// The whole file is read: one slice is small next to the volume.
+bool load(const std::string& file, DicomFile* out, std::string* unsupported_ts) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(ErrorCode::Io, file + ": cannot open: " + std::strerror(errno));
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0);
+  if (size < 0) throw Error(ErrorCode::Io, file + ": cannot read its size");
+  if (uint64_t(size) > (uint64_t(1) << 31)) fail(file, "is over 2 GiB, larger than any slice of a volume");
+  out->bytes.resize(size_t(size));
+  if (size > 0 && !in.read(reinterpret_cast<char*>(out->bytes.data()), size))
+    throw Error(ErrorCode::Io, file + ": cannot read");
+  Parser p(file, out->bytes);
+  if (!p.parse(out)) return false;
+  *unsupported_ts = p.unsupported_ts_;
+  return true;
+}
+
+bool is_directory(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+bool is_regular(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+// Regular files under a directory, recursively (symbolic links to
+// directories are not followed), at most kMaxFiles.
+constexpr size_t kMaxFiles = 200000;
+void list_files(const std::string& dir, int depth, std::vector<std::string>* out) {
+  if (depth > 32) return;
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) throw Error(ErrorCode::Io, dir + ": cannot list: " + std::strerror(errno));
+  std::vector<std::string> names;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string n = e->d_name;
+    if (n != "." && n != "..") names.push_back(n);
+  }
+  ::closedir(d);
+  std::sort(names.begin(), names.end());
+  for (const std::string& n : names) {
+    const std::string p = dir + (dir.back() == '/' ? "" : "/") + n;
+    struct stat st;
+    if (::lstat(p.c_str(), &st) != 0) continue;
+    if (S_ISDIR(st.st_mode)) {
+      list_files(p, depth + 1, out);
+    } else if (S_ISREG(st.st_mode) || (S_ISLNK(st.st_mode) && is_regular(p))) {
+      if (out->size() >= kMaxFiles) fail(dir, "holds more than " + std::to_string(kMaxFiles) + " files");
+      out->push_back(p);
+    }
+  }
+}
+
+std::string trim(const std::string& v) {
+  const size_t a = v.find_first_not_of(" \t\r\n");
+  if (a == std::string::npos) return {};
+  const size_t b = v.find_last_not_of(" \t\r\n");
+  return v.substr(a, b - a + 1);
+}
+
+// A DS or IS value with `count` numbers separated by backslashes.
+std::vector<double> numbers(const std::string& file, const std::string& value, const char* name, size_t count) {
+  const std::string text = trim(value);
+  std::vector<double> out;
+  size_t at = 0;
+  while (at <= text.size()) {
+    const size_t end = std::min(text.find('\\', at), text.size());
+    const std::string item = trim(text.substr(at, end - at));
+    char* stop = nullptr;
+    errno = 0;
+    const double v = std::strtod(item.c_str(), &stop);
+    if (item.empty() || *stop != '\0' || errno != 0 || !std::isfinite(v))
+      fail(file, std::string(name) + " is \"" + text + "\", not " + std::to_string(count) + " number" +
+                     (count == 1 ? "" : "s") + " separated by backslashes");
+    out.push_back(v);
+    at = end + 1;
+  }
+  if (out.size() != count)
+    fail(file, std::string(name) + " has " + std::to_string(out.size()) + " values, needs " + std::to_string(count));
+  return out;
+}
+
+// One image file's attributes.
+struct SliceInfo {
+  std::string file;
+  std::array<double, 3> position{}, row{}, col{};
+  double row_spacing = 0, col_spacing = 0;  // PixelSpacing: between rows, between columns
+  uint32_t rows = 0, columns = 0;
+  int bits_allocated = 0, bits_stored = 0, representation = 0;
+  double slope = 1, intercept = 0;
+  double along = 0;  // position along the normal
+};
+
+std::array<double, 3> cross(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+std::string vec_text(const std::array<double, 3>& v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "(" << v[0] << ", " << v[1] << ", " << v[2] << ")";
+  return s.str();
+}
+std::string num_text(double v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v;
+  return s.str();
+}
+
+// Every file under `path` (recursively for a directory; for a file, the
+// files of its own directory, and *only = the file).
+std::vector<std::string> files_under(const std::string& path, std::string* only) {
+  std::vector<std::string> files;
+  if (is_directory(path)) {
+    list_files(path, 0, &files);
+    return files;
+  }
+  if (!is_regular(path)) throw Error(ErrorCode::Io, path + ": cannot open: no such file or directory");
+  *only = path;
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash + 1);
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) throw Error(ErrorCode::Io, dir + ": cannot list: " + std::strerror(errno));
+  while (const dirent* e = ::readdir(d)) {
+    const std::string p = (slash == std::string::npos ? std::string() : dir) + e->d_name;
+    if (is_regular(p) && files.size() < kMaxFiles) files.push_back(p);
+  }
+  ::closedir(d);
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+// The series files of a directory scan: parsed, with the image attributes.
+// A file that is not PS3.10, or has no Rows, is not an image and is passed
+// over; a PS3.10 file that breaks the format is an error.
+struct Scanned {
+  std::string file, uid, description, modality;
+};
+
+// PS3.10 files that break the format are passed over too when they are
+// among others (a DICOMDIR, a report), and counted in *unreadable with the
+// first one's message; a file given alone is read or refused.
+// A broken file whose SeriesInstanceUID was read before the break (a slice
+// cut short in its pixel data) is recorded by series in *broken: reading that
+// series is then an error, not a volume without the slice.
+std::vector<Scanned> scan_files(const std::vector<std::string>& files, const std::string& only, size_t* unreadable,
+                                std::string* first_problem, std::map<std::string, std::string>* broken) {
+  std::vector<Scanned> out;
+  for (const std::string& f : files) {
+    DicomFile d;
+    std::string ts;
+    try {
+      if (!load(f, &d, &ts)) continue;
+    } catch (const Error& e) {
+      if (!only.empty() && same_file(f, only)) throw;
+      if (d.text.count(kSeriesUid)) {
+        broken->emplace(d.text[kSeriesUid], e.what());
+      } else if ((*unreadable)++ == 0) {
+        *first_problem = e.what();
+      }
+      continue;
+    }
+    if (!d.us.count(kRows) || !d.has_pixels) continue;
+    out.push_back(Scanned{f, d.text[kSeriesUid], d.text[kSeriesDescription], d.text[kModality]});
+  }
+  return out;
+}
+
+// Set by find_dicom_series for read_dicom_series' messages.
+struct ScanNotes {
+  size_t unreadable = 0;
+  std::string first_problem;
+  std::map<std::string, std::string> broken;  // by SeriesInstanceUID: the first broken file's message
+  std::string suffix() const {
+    return unreadable == 0 ? std::string()
+                           : " (" + std::to_string(unreadable) + " DICOM file" + (unreadable == 1 ? " was" : "s were") +
+                                 " passed over as unreadable; the first: " + first_problem + ")";
+  }
+};
+
+std::vector<DicomSeries> find_series(const std::string& path, ScanNotes* notes);
+
+}  // namespace
+
+bool is_dicom_input(const std::string& path) {
+  if (is_directory(path)) return true;
+  const size_t dot_at = path.find_last_of('.');
+  if (dot_at != std::string::npos && path.find('/', dot_at) == std::string::npos) {
+    std::string ext = path.substr(dot_at + 1);
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext == "dcm" || ext == "dicom" || ext == "ima") return true;
+  }
+  std::ifstream in(path, std::ios::binary);
+  char head[132];
+  return in.read(head, sizeof head) && std::memcmp(head + 128, "DICM", 4) == 0;
+}
+
+std::vector<DicomSeries> find_dicom_series(const std::string& path) {
+  ScanNotes notes;
+  return find_series(path, &notes);
+}
+
+namespace {
+std::vector<DicomSeries> find_series(const std::string& path, ScanNotes* notes) {
+  std::string only;
+  const std::vector<std::string> files = files_under(path, &only);
+  std::map<std::string, DicomSeries> by_uid;
+  std::string only_uid;
+  bool found_only = false;
+  for (const Scanned& sc : scan_files(files, only, &notes->unreadable, &notes->first_problem, &notes->broken)) {
+    DicomSeries& s = by_uid[sc.uid];
+    if (s.files.empty()) {
+      s.uid = sc.uid;
+      s.description = sc.description;
+      s.modality = sc.modality;
+    }
+    s.files.push_back(sc.file);
+    if (!only.empty() && !found_only && same_file(sc.file, only)) found_only = true, only_uid = sc.uid;
+  }
+  std::vector<DicomSeries> out;
+  if (!only.empty()) {
+    if (!found_only) fail(only, "not a DICOM image file (no \"DICM\" at byte 128, no Rows (0028,0010) or no PixelData)");
+    out.push_back(by_uid[only_uid]);
+    return out;
+  }
+  for (auto& kv : by_uid) out.push_back(std::move(kv.second));
+  return out;
+}
+
+Volume read_series(const std::string& path, const DicomReadOptions& options, ScanNotes* notes);
+}  // namespace
+
+Volume read_dicom_series(const std::string& path, const DicomReadOptions& options) {
+  ScanNotes notes;
+  try {
+    return read_series(path, options, &notes);
+  } catch (const Error& e) {
+    if (notes.unreadable == 0) throw;
+    throw Error(e.code(), e.what() + notes.suffix(), e.offset());
+  }
+}
+
+namespace {
+Volume read_series(const std::string& path, const DicomReadOptions& options, ScanNotes* notes) {
+  std::vector<DicomSeries> all = find_series(path, notes);
+  if (all.empty()) fail(path, "no DICOM image files found");
+  const DicomSeries* series = nullptr;
+  if (!options.series_uid.empty()) {
+    for (const DicomSeries& s : all)
+      if (s.uid == options.series_uid) series = &s;
+    if (!series) fail(path, "no series with SeriesInstanceUID " + options.series_uid);
+  } else if (all.size() == 1) {
+    series = &all[0];
+  } else {
+    std::string list;
+    for (const DicomSeries& s : all)
+      list += "\n  " + s.uid + " (" + std::to_string(s.files.size()) + (s.files.size() == 1 ? " file" : " files") +
+              (s.modality.empty() ? "" : ", " + s.modality) + (s.description.empty() ? "" : ", " + s.description) + ")";
+    fail(path, "holds " + std::to_string(all.size()) + " series; choose one with --series UID:" + list);
+  }
+  const std::string where = path;
+  if (notes->broken.count(series->uid)) fail(where, "a file of the series is broken: " + notes->broken[series->uid]);
+  if (series->files.size() < limits::kMinDim)
+    fail(series->files[0], "the series has " + std::to_string(series->files.size()) +
+                               " image file; a volume needs at least 2 slices (multi-frame files are not read)");
+  if (series->files.size() > limits::kMaxDim)
+    fail(where, "the series has " + std::to_string(series->files.size()) + " slices, more than 32768 (spec §9)");
+
+  // Attributes of every file.
+  std::vector<SliceInfo> slices;
+  for (const std::string& f : series->files) {
+    DicomFile d;
+    std::string unsupported;
+    load(f, &d, &unsupported);
+    const auto text = [&](uint32_t t) { return d.text.count(t) ? d.text[t] : std::string(); };
+    const auto need_text = [&](uint32_t t, const char* name) {
+      const std::string v = text(t);
+      if (trim(v).empty()) fail(f, std::string("has no ") + name);
+      return v;
+    };
+    const auto need_us = [&](uint32_t t, const char* name) {
+      if (!d.us.count(t)) fail(f, std::string("has no ") + name);
+      return d.us[t];
+    };
+    SliceInfo s;
+    s.file = f;
+    const std::vector<double> ipp = numbers(f, need_text(kPosition, "ImagePositionPatient (0020,0032)"),
+                                            "ImagePositionPatient (0020,0032)", 3);
+    const std::vector<double> iop = numbers(f, need_text(kOrientation, "ImageOrientationPatient (0020,0037)"),
+                                            "ImageOrientationPatient (0020,0037)", 6);
+    const std::vector<double> ps =
+        numbers(f, need_text(kPixelSpacing, "PixelSpacing (0028,0030)"), "PixelSpacing (0028,0030)", 2);
+    for (int a = 0; a < 3; ++a) s.position[a] = ipp[a], s.row[a] = iop[a], s.col[a] = iop[3 + a];
+    s.row_spacing = ps[0];
+    s.col_spacing = ps[1];
+    if (!(s.row_spacing > 0) || !(s.col_spacing > 0)) fail(f, "PixelSpacing (0028,0030) must be positive");
+    s.rows = need_us(kRows, "Rows (0028,0010)");
+    s.columns = need_us(kColumns, "Columns (0028,0011)");
+    s.bits_allocated = int(need_us(kBitsAllocated, "BitsAllocated (0028,0100)"));
+    s.bits_stored = d.us.count(kBitsStored) ? int(d.us[kBitsStored]) : s.bits_allocated;
+    s.representation = int(need_us(kPixelRepresentation, "PixelRepresentation (0028,0103)"));
+    if (d.us.count(kSamplesPerPixel) && d.us[kSamplesPerPixel] != 1)
+      fail(f, "SamplesPerPixel (0028,0002) is " + std::to_string(d.us[kSamplesPerPixel]) +
+                  ": colour images are not volumes of one value per voxel");
+    const std::string photometric = trim(text(kPhotometric));
+    if (!photometric.empty() && photometric != "MONOCHROME1" && photometric != "MONOCHROME2")
+      fail(f, "PhotometricInterpretation (0028,0004) is " + photometric + ", not MONOCHROME1 or MONOCHROME2");
+    if (!trim(text(kFrames)).empty() && numbers(f, text(kFrames), "NumberOfFrames (0028,0008)", 1)[0] > 1)
+      fail(f, "NumberOfFrames (0028,0008) is " + trim(text(kFrames)) +
+                  ": multi-frame (enhanced) files are not read; a series of single-frame files is");
+    if (!trim(text(kSlope)).empty()) s.slope = numbers(f, text(kSlope), "RescaleSlope (0028,1053)", 1)[0];
+    if (!trim(text(kIntercept)).empty())
+      s.intercept = numbers(f, text(kIntercept), "RescaleIntercept (0028,1052)", 1)[0];
+    if (s.slope == 0) fail(f, "RescaleSlope (0028,1053) is 0");
+    if (s.bits_allocated != 8 && s.bits_allocated != 16 && s.bits_allocated != 32)
+      fail(f, "BitsAllocated (0028,0100) is " + std::to_string(s.bits_allocated) + ", not 8, 16 or 32");
+    if (s.bits_stored < 1 || s.bits_stored > s.bits_allocated)
+      fail(f, "BitsStored (0028,0101) is " + std::to_string(s.bits_stored) + ", not 1.." +
+                  std::to_string(s.bits_allocated));
+    if (s.representation != 0 && s.representation != 1)
+      fail(f, "PixelRepresentation (0028,0103) is " + std::to_string(s.representation) + ", not 0 or 1");
+    if (s.rows < limits::kMinDim || s.columns < limits::kMinDim || s.rows > limits::kMaxDim ||
+        s.columns > limits::kMaxDim || uint64_t(s.rows) * s.columns > limits::kMaxSliceSize)
+      fail(f, "Rows x Columns " + std::to_string(s.rows) + " x " + std::to_string(s.columns) +
+                  " is outside 2..32768 each and 2^25 in all (spec §9)");
+    if (!unsupported.empty())
+      fail(f, "TransferSyntaxUID (0002,0010) is " + unsupported +
+                  ", a compressed or deflated transfer syntax; only uncompressed files are read (decompress the "
+                  "series first, e.g. with gdcmconv --raw IN OUT or dcmdjpeg IN OUT)");
+    slices.push_back(s);
+  }
+
+  // One orientation, pixel grid and pixel format for all.
+  const SliceInfo& first = slices[0];
+  const double row_len = std::sqrt(dot(first.row, first.row)), col_len = std::sqrt(dot(first.col, first.col));
+  if (std::fabs(row_len - 1) > 1e-3 || std::fabs(col_len - 1) > 1e-3 || std::fabs(dot(first.row, first.col)) > 1e-3)
+    fail(first.file, "ImageOrientationPatient (0020,0037) is not two orthogonal unit vectors");
+  const std::array<double, 3> normal = cross(first.row, first.col);
+  for (SliceInfo& s : slices) {
+    for (int a = 0; a < 3; ++a)
+      if (std::fabs(s.row[a] - first.row[a]) > 1e-4 || std::fabs(s.col[a] - first.col[a]) > 1e-4)
+        fail(s.file, "ImageOrientationPatient (0020,0037) differs from that of " + first.file +
+                         ": the files are not one stack of parallel slices");
+    if (s.rows != first.rows || s.columns != first.columns)
+      fail(s.file, "Rows x Columns " + std::to_string(s.rows) + " x " + std::to_string(s.columns) + " differs from " +
+                       std::to_string(first.rows) + " x " + std::to_string(first.columns) + " of " + first.file);
+    if (std::fabs(s.row_spacing - first.row_spacing) > 1e-4 * first.row_spacing ||
+        std::fabs(s.col_spacing - first.col_spacing) > 1e-4 * first.col_spacing)
+      fail(s.file, "PixelSpacing (0028,0030) differs from that of " + first.file);
+    if (s.bits_allocated != first.bits_allocated || s.bits_stored != first.bits_stored ||
+        s.representation != first.representation)
+      fail(s.file, "BitsAllocated, BitsStored or PixelRepresentation differs from that of " + first.file);
+    s.along = dot(s.position, normal);
+  }
+  std::stable_sort(slices.begin(), slices.end(), [](const SliceInfo& a, const SliceInfo& b) { return a.along < b.along; });
+
+  // Evenly spaced along the normal, each slice where the step puts it.
+  const size_t nz = slices.size();
+  const double extent = slices.back().along - slices.front().along;
+  const double gap = extent / double(nz - 1);
+  std::array<double, 3> step;
+  for (int a = 0; a < 3; ++a) step[a] = (slices.back().position[a] - slices.front().position[a]) / double(nz - 1);
+  const double step_len = std::sqrt(dot(step, step));
+  for (size_t k = 0; k + 1 < nz; ++k) {
+    const double d = slices[k + 1].along - slices[k].along;
+    if (d <= 1e-3 * std::max(first.row_spacing, first.col_spacing))
+      fail(slices[k + 1].file, "lies at the same position as " + slices[k].file + " (" +
+                                   vec_text(slices[k].position) +
+                                   "): the series holds more than one volume (echoes, phases or repeats)");
+    if (std::fabs(d - gap) > 0.01 * gap)
+      fail(slices[k + 1].file, "is " + num_text(d) + " mm from the slice before it (" + slices[k].file +
+                                   "), but the series' slices are " + num_text(gap) +
+                                   " mm apart on average: a volume needs evenly spaced slices (a missing slice?)");
+  }
+  for (size_t k = 0; k < nz; ++k) {
+    std::array<double, 3> off;
+    for (int a = 0; a < 3; ++a) off[a] = slices[k].position[a] - (slices.front().position[a] + double(k) * step[a]);
+    if (std::sqrt(dot(off, off)) > 0.01 * step_len + 1e-3)
+      fail(slices[k].file, "ImagePositionPatient (0020,0032) " + vec_text(slices[k].position) +
+                               " is off the line through the first and last slice's positions: the slices are not "
+                               "one regular stack");
+  }
+
+  Volume v;
+  v.dims = {first.columns, first.rows, uint32_t(nz)};
+  const bool is_signed = first.representation == 1;
+  v.type = first.bits_allocated == 8    ? (is_signed ? VoxelType::I8 : VoxelType::U8)
+           : first.bits_allocated == 16 ? (is_signed ? VoxelType::I16 : VoxelType::U16)
+                                        : (is_signed ? VoxelType::I32 : VoxelType::U32);
+  const size_t bytes = size_t(first.bits_allocated / 8);
+  const size_t slice_bytes = size_t(first.columns) * first.rows * bytes;
+  v.data.resize(slice_bytes * nz);
+  bool one_rescale = true;
+  for (const SliceInfo& s : slices)
+    one_rescale = one_rescale && s.slope == first.slope && s.intercept == first.intercept;
+
+  for (size_t k = 0; k < nz; ++k) {
+    const SliceInfo& s = slices[k];
+    DicomFile d;
+    std::string unsupported;
+    load(s.file, &d, &unsupported);  // read again: one slice in memory at a time
+    if (d.encapsulated)
+      fail(s.file, "PixelData (7FE0,0010) is encapsulated (compressed) in an uncompressed transfer syntax");
+    if (d.pixel_length < slice_bytes)
+      throw Error(ErrorCode::VolumeData, s.file + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
+                                             " bytes, fewer than Rows x Columns x BitsAllocated/8 = " +
+                                             std::to_string(slice_bytes));
+    uint8_t* out = v.data.data() + k * slice_bytes;
+    std::memcpy(out, d.bytes.data() + d.pixel_offset, slice_bytes);
+    if (d.big_endian && bytes > 1)
+      for (size_t i = 0; i < slice_bytes; i += bytes) std::reverse(out + i, out + i + bytes);
+    // Only BitsStored bits are the value: the others are masked off, or are
+    // copies of the sign bit for signed values (§C.7.6.3.1.1 of PS3.3).
+    if (s.bits_stored < s.bits_allocated) {
+      const int b = s.bits_stored;
+      const size_t n = slice_bytes / bytes;
+      for (size_t i = 0; i < n; ++i) {
+        uint32_t u = 0;
+        std::memcpy(&u, out + i * bytes, bytes);
+        const uint32_t mask = (uint32_t(1) << b) - 1;  // b < BitsAllocated <= 32
+        u &= mask;
+        if (is_signed && ((u >> (b - 1)) & 1)) u |= ~mask;
+        std::memcpy(out + i * bytes, &u, bytes);  // the low bytes: the host is little-endian, as Volume::data
+      }
+    }
+  }
+
+  // Index (column i, row j, slice k) -> LPS: P + i*dc*row + j*dr*col + k*step;
+  // RAS negates x and y.
+  const double sign[3] = {-1, -1, 1};
+  for (int r = 0; r < 3; ++r) {
+    v.affine.m[r][0] = sign[r] * first.row[r] * first.col_spacing;
+    v.affine.m[r][1] = sign[r] * first.col[r] * first.row_spacing;
+    v.affine.m[r][2] = sign[r] * step[r];
+    v.affine.m[r][3] = sign[r] * slices.front().position[r];
+  }
+  if (one_rescale) {
+    v.scale_slope = first.slope;
+    v.scale_inter = first.intercept;
+  } else {
+    // Physical values: the stored ones are not comparable between slices.
+    std::vector<uint8_t> phys(v.voxel_count() * sizeof(float));
+    const size_t per = size_t(first.columns) * first.rows;
+    for (size_t k = 0; k < nz; ++k)
+      for (size_t i = 0; i < per; ++i) {
+        const float f = float(v.value(k * per + i) * slices[k].slope + slices[k].intercept);
+        std::memcpy(phys.data() + (k * per + i) * sizeof(float), &f, sizeof f);
+      }
+    v.data = std::move(phys);
+    v.type = VoxelType::F32;
+  }
+  v.format = "dicom";
+  v.units = "mm";
+  v.modality = series->modality;
+  v.description = series->description;
+  std::string name = path;
+  while (name.size() > 1 && name.back() == '/') name.pop_back();
+  const size_t slash = name.find_last_of('/');
+  v.source = slash == std::string::npos ? name : name.substr(slash + 1);
+  return v;
+}
+}  // namespace
+
+}  // namespace isc::convert

@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""Writes a DICOM series with pydicom (a third-party writer) from raw voxels,
+for the tests of libisc's DICOM reader (tests/converters/test_dicom.cpp).
+
+  make_dicom_series.py RAW OUTDIR --dims X,Y,Z --dtype uint8|int8|uint16|int16|uint32|int32
+      [--spacing DC,DR,DZ] [--orientation R1,R2,R3,C1,C2,C3] [--origin X,Y,Z]
+      [--step SX,SY,SZ] [--syntax explicit|implicit|big] [--slope S] [--intercept I]
+      [--per-slice-slope] [--bits-stored B] [--garbage-high-bits] [--drop K]
+      [--duplicate K] [--uid UID] [--modality CT] [--description TEXT]
+      [--compressed] [--reverse-names]
+
+RAW holds X*Y*Z voxels, x fastest, little endian. Slice k (z = k) goes to a
+file whose name does not follow k (shuffled), at ImagePositionPatient origin +
+k * step, where step defaults to DZ times the normal row x column.
+PixelSpacing is DR\\DC (between rows, between columns), DICOM's order.
+"""
+import argparse
+import os
+import random
+import sys
+
+import numpy as np
+import pydicom
+from pydicom.dataset import Dataset, FileDataset, FileMetaDataset
+from pydicom.uid import ExplicitVRLittleEndian, ImplicitVRLittleEndian, ExplicitVRBigEndian, generate_uid
+
+CT_IMAGE = "1.2.840.10008.5.1.4.1.1.2"
+JPEG_LS_LOSSLESS = "1.2.840.10008.1.2.4.80"
+
+
+def floats(text, n):
+    v = [float(x) for x in text.split(",")]
+    assert len(v) == n, text
+    return v
+
+
+def ds_text(v):
+    # DS values are at most 16 characters.
+    s = "%.10g" % v
+    return s if len(s) <= 16 else "%.8g" % v
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("raw")
+    ap.add_argument("out")
+    ap.add_argument("--dims", required=True)
+    ap.add_argument("--dtype", required=True)
+    ap.add_argument("--spacing", default="1,1,1")
+    ap.add_argument("--orientation", default="1,0,0,0,1,0")
+    ap.add_argument("--origin", default="0,0,0")
+    ap.add_argument("--step", default="")
+    ap.add_argument("--syntax", default="explicit", choices=["explicit", "implicit", "big"])
+    ap.add_argument("--slope", type=float, default=None)
+    ap.add_argument("--intercept", type=float, default=None)
+    ap.add_argument("--per-slice-slope", action="store_true")
+    ap.add_argument("--bits-stored", type=int, default=0)
+    ap.add_argument("--garbage-high-bits", action="store_true")
+    ap.add_argument("--drop", type=int, default=-1)
+    ap.add_argument("--duplicate", type=int, default=-1)
+    ap.add_argument("--uid", default="")
+    ap.add_argument("--modality", default="CT")
+    ap.add_argument("--description", default="libisc test series")
+    ap.add_argument("--compressed", action="store_true")
+    a = ap.parse_args()
+
+    nx, ny, nz = (int(x) for x in a.dims.split(","))
+    dtype = np.dtype(a.dtype).newbyteorder("<")
+    vol = np.fromfile(a.raw, dtype=dtype)
+    assert vol.size == nx * ny * nz, (vol.size, nx, ny, nz)
+    vol = vol.reshape(nz, ny, nx)
+    dc, dr, dz = floats(a.spacing, 3)
+    iop = floats(a.orientation, 6)
+    row, col = np.array(iop[:3]), np.array(iop[3:])
+    normal = np.cross(row, col)
+    origin = np.array(floats(a.origin, 3))
+    step = np.array(floats(a.step, 3)) if a.step else dz * normal
+    # With --uid the other UIDs derive from it, so that the files are the
+    # same on every run (the fuzz seeds of tests/fuzz/make_seeds.py).
+    series_uid = a.uid or generate_uid()
+    study_uid = series_uid + ".1" if a.uid else generate_uid()
+    frame_uid = series_uid + ".2" if a.uid else generate_uid()
+    bits = dtype.itemsize * 8
+    stored = a.bits_stored or bits
+    signed = dtype.kind == "i"
+    os.makedirs(a.out, exist_ok=True)
+    rng = random.Random(1234)
+    order = list(range(nz))
+    rng.shuffle(order)  # file names in another order than the slices
+    for k in range(nz):
+        if k == a.drop:
+            continue
+        meta = FileMetaDataset()
+        meta.MediaStorageSOPClassUID = CT_IMAGE
+        sop_uid = "%s.3.%d" % (series_uid, k) if a.uid else generate_uid()
+        meta.MediaStorageSOPInstanceUID = sop_uid
+        meta.TransferSyntaxUID = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian,
+                                  "big": ExplicitVRBigEndian}[a.syntax]
+        if a.compressed:
+            meta.TransferSyntaxUID = JPEG_LS_LOSSLESS
+        name = os.path.join(a.out, "IM%05d" % order[k])
+        ds = FileDataset(name, {}, file_meta=meta, preamble=b"\0" * 128)
+        ds.is_little_endian = a.syntax != "big"
+        ds.is_implicit_VR = a.syntax == "implicit"
+        ds.SOPClassUID = CT_IMAGE
+        ds.SOPInstanceUID = sop_uid
+        ds.StudyInstanceUID = study_uid
+        ds.SeriesInstanceUID = series_uid
+        ds.FrameOfReferenceUID = frame_uid
+        ds.Modality = a.modality
+        ds.SeriesDescription = a.description
+        ds.InstanceNumber = order[k] + 1  # not the slice order either
+        # A sequence before the image attributes, as scanners write them.
+        item = Dataset()
+        item.CodeValue = "T-D1100"
+        item.CodingSchemeDesignator = "SRT"
+        item.CodeMeaning = "Head"
+        ds.AnatomicRegionSequence = [item]
+        pos = origin + k * step
+        if a.duplicate >= 0 and k == a.duplicate + 1:  # --duplicate K: slice K+1 at K's position
+            pos = origin + a.duplicate * step
+        ds.ImagePositionPatient = [ds_text(x) for x in pos]
+        ds.ImageOrientationPatient = [ds_text(x) for x in iop]
+        ds.PixelSpacing = [ds_text(dr), ds_text(dc)]
+        ds.SliceThickness = ds_text(abs(dz))
+        ds.Rows = ny
+        ds.Columns = nx
+        ds.SamplesPerPixel = 1
+        ds.PhotometricInterpretation = "MONOCHROME2"
+        ds.BitsAllocated = bits
+        ds.BitsStored = stored
+        ds.HighBit = stored - 1
+        ds.PixelRepresentation = 1 if signed else 0
+        if a.slope is not None:
+            ds.RescaleSlope = ds_text(a.slope * (1 + k if a.per_slice_slope else 1))
+        if a.intercept is not None:
+            ds.RescaleIntercept = ds_text(a.intercept)
+        pixels = vol[k].copy()
+        if a.garbage_high_bits and stored < bits:
+            # Bits above BitsStored that are not the sign: overlay-like junk.
+            u = pixels.view(np.dtype("u%d" % dtype.itemsize).newbyteorder("<"))
+            mask = np.array(((1 << stored) - 1), dtype=u.dtype)
+            junk = np.array(0x5 << stored, dtype=u.dtype) & ~mask
+            u[...] = (u & mask) | junk
+        if a.compressed:
+            # Not real JPEG-LS: the reader must refuse the transfer syntax
+            # before it looks at the fragments.
+            ds.PixelData = pydicom.encaps.encapsulate([pixels.tobytes()])
+            ds["PixelData"].is_undefined_length = True
+            ds["PixelData"].VR = "OB"
+        else:
+            raw = pixels.astype(dtype.newbyteorder(">" if a.syntax == "big" else "<")).tobytes()
+            ds.PixelData = raw
+            ds["PixelData"].VR = "OB" if bits == 8 else "OW"
+        ds.save_as(name, write_like_original=False)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,358 @@
+// The DICOM series reader (isc/convert/dicom.h) against series written by a
+// third-party writer (pydicom, tests/converters/make_dicom_series.py) from a
+// real MRI volume (ch2 of Debian's mricron-data), and against real CT slices
+// that ship with pydicom. Skips when /usr/bin/python3 has no pydicom or the
+// volume is absent.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "isc/convert/dicom.h"
+#include "isc/error.h"
+#include "isc/isc.h"
+
+namespace {
+
+const char* const kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
+const char* const kPydicomCt = "/usr/lib/python3/dist-packages/pydicom/data/test_files/dicomdirtests/98892001/CT5N";
+
+bool have_pydicom() { return std::system("/usr/bin/python3 -c 'import pydicom, numpy' > /dev/null 2>&1") == 0; }
+bool exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+std::string tmpdir() {
+  char t[] = "/tmp/isc_dicom_XXXXXX";
+  return mkdtemp(t) ? t : "/tmp";
+}
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+#define REQUIRE_INPUTS()                                                          \
+  do {                                                                            \
+    if (!have_pydicom()) GTEST_SKIP() << "/usr/bin/python3 has no pydicom/numpy"; \
+    if (!exists(kCh2)) GTEST_SKIP() << kCh2 << " is absent (Debian mricron-data)"; \
+  } while (0)
+
+// Slices z0 .. z0 + nz - 1 of ch2 (real MRI, u8), as `type` by v -> a*v + b.
+isc::Volume ch2_part(uint32_t z0, uint32_t nz, isc::VoxelType type = isc::VoxelType::U8, double a = 1, double b = 0) {
+  const isc::Volume full = isc::read_volume(kCh2);
+  isc::Volume v;
+  v.dims = {full.dims[0], full.dims[1], nz};
+  v.type = type;
+  const size_t size = isc::voxel_size(type), per = size_t(v.dims[0]) * v.dims[1];
+  v.data.resize(per * nz * size);
+  for (size_t k = 0; k < nz; ++k)
+    for (size_t i = 0; i < per; ++i) {
+      const double x = a * full.value((z0 + k) * per + i) + b;
+      if (type == isc::VoxelType::U8) {
+        const uint8_t u = uint8_t(x);
+        std::memcpy(&v.data[(k * per + i) * size], &u, size);
+      } else if (type == isc::VoxelType::I16) {
+        const int16_t s = int16_t(x);
+        std::memcpy(&v.data[(k * per + i) * size], &s, size);
+      } else {
+        const uint16_t u = uint16_t(x);
+        std::memcpy(&v.data[(k * per + i) * size], &u, size);
+      }
+    }
+  return v;
+}
+
+const char* dtype_of(isc::VoxelType t) {
+  switch (t) {
+    case isc::VoxelType::U8: return "uint8";
+    case isc::VoxelType::I8: return "int8";
+    case isc::VoxelType::U16: return "uint16";
+    case isc::VoxelType::I16: return "int16";
+    case isc::VoxelType::U32: return "uint32";
+    default: return "int32";
+  }
+}
+
+// Writes `v` as a series into `dir` with make_dicom_series.py OPTIONS.
+void write_series(const isc::Volume& v, const std::string& dir, const std::string& options) {
+  const std::string raw = dir + ".raw";
+  ASSERT_EQ(sh("mkdir -p '" + dir.substr(0, dir.find_last_of('/')) + "'"), 0);
+  {
+    std::ofstream out(raw, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(v.data.data()), std::streamsize(v.data.size()));
+  }
+  const std::string cmd = std::string("/usr/bin/python3 ") + ISC_SOURCE_DIR + "/tests/converters/make_dicom_series.py " +
+                          raw + " " + dir + " --dims " + std::to_string(v.dims[0]) + "," + std::to_string(v.dims[1]) +
+                          "," + std::to_string(v.dims[2]) + " --dtype " + dtype_of(v.type) + " " + options;
+  ASSERT_EQ(sh(cmd), 0) << cmd;
+  std::remove(raw.c_str());
+}
+
+std::array<double, 3> world(const isc::Affine& m, double i, double j, double k) {
+  std::array<double, 3> w{};
+  for (int r = 0; r < 3; ++r) w[r] = m.m[r][0] * i + m.m[r][1] * j + m.m[r][2] * k + m.m[r][3];
+  return w;
+}
+
+std::string error_of(const std::string& path, const isc::convert::DicomReadOptions& o = {}) {
+  try {
+    isc::convert::read_dicom_series(path, o);
+  } catch (const isc::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Dicom, ObliqueSeriesReadsVoxelForVoxelWithTheRasAffine) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(70, 12);
+  // Rows along (cos 30, sin 30, 0), columns along (-sin 30 cos 20, cos 30 cos 20, sin 20) in LPS.
+  const double c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6), c20 = std::cos(M_PI / 9), s20 = std::sin(M_PI / 9);
+  const std::array<double, 3> row{c30, s30, 0}, col{-s30 * c20, c30 * c20, s20};
+  char orient[256];
+  std::snprintf(orient, sizeof orient, "%.12f,%.12f,%.12f,%.12f,%.12f,%.12f", row[0], row[1], row[2], col[0], col[1],
+                col[2]);
+  write_series(v, d + "/s", std::string("--orientation ") + orient +
+                                " --spacing 0.8,0.9,1.5 --origin 10,-20,30 --modality MR --description 'ch2 part'");
+  const isc::Volume r = isc::convert::read_dicom_series(d + "/s");
+  ASSERT_EQ(r.dims, v.dims);
+  ASSERT_EQ(r.type, isc::VoxelType::U8);
+  EXPECT_TRUE(r.data == v.data) << "voxels differ";
+  EXPECT_EQ(r.modality, "MR");
+  EXPECT_EQ(r.description, "ch2 part");
+  EXPECT_EQ(r.format, "dicom");
+  EXPECT_EQ(r.units, "mm");
+  EXPECT_EQ(r.source, "s");
+  EXPECT_GT(r.affine.determinant(), 0);
+  // Voxel (i, j, k) is at LPS origin + 0.8 i row + 0.9 j col + 1.5 k (row x col); RAS negates x and y.
+  const std::array<double, 3> n{row[1] * col[2] - row[2] * col[1], row[2] * col[0] - row[0] * col[2],
+                                row[0] * col[1] - row[1] * col[0]};
+  for (const std::array<double, 3>& ijk : {std::array<double, 3>{0, 0, 0}, {180, 0, 0}, {0, 216, 0}, {0, 0, 11},
+                                          {45, 100, 7}}) {
+    const std::array<double, 3> got = world(r.affine, ijk[0], ijk[1], ijk[2]);
+    const double o[3] = {10, -20, 30}, sign[3] = {-1, -1, 1};
+    for (int a = 0; a < 3; ++a) {
+      const double lps = o[a] + 0.8 * ijk[0] * row[a] + 0.9 * ijk[1] * col[a] + 1.5 * ijk[2] * n[a];
+      EXPECT_NEAR(got[a], sign[a] * lps, 1e-6) << "voxel " << ijk[0] << "," << ijk[1] << "," << ijk[2] << " axis " << a;
+    }
+  }
+  // One file of the series stands for the whole series.
+  const isc::Volume one = isc::convert::read_dicom_series(d + "/s/IM00003");
+  EXPECT_EQ(one.dims, v.dims);
+  EXPECT_TRUE(one.data == v.data);
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, ImplicitAndBigEndianSyntaxesAndTheRescale) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(90, 6, isc::VoxelType::I16, 10, -700);
+  for (const char* syntax : {"implicit", "big", "explicit"}) {
+    const std::string dir = d + "/" + syntax;
+    write_series(v, dir, std::string("--syntax ") + syntax + " --slope 0.5 --intercept -1024");
+    const isc::Volume r = isc::convert::read_dicom_series(dir);
+    ASSERT_EQ(r.dims, v.dims) << syntax;
+    EXPECT_EQ(r.type, isc::VoxelType::I16) << syntax;
+    EXPECT_TRUE(r.data == v.data) << syntax << ": voxels differ";
+    EXPECT_EQ(r.scale_slope, 0.5) << syntax;
+    EXPECT_EQ(r.scale_inter, -1024) << syntax;
+  }
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, GantryTiltGivesAShearedAffine) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(60, 5);
+  // Slices stepped by (0, 0.3, 1.2) in LPS: a tilted gantry; the normal is +z.
+  write_series(v, d + "/t", "--step 0,0.3,1.2 --origin 5,6,7");
+  const isc::Volume r = isc::convert::read_dicom_series(d + "/t");
+  ASSERT_EQ(r.dims, v.dims);
+  EXPECT_TRUE(r.data == v.data);
+  EXPECT_NEAR(r.affine.m[0][2], 0, 1e-9);
+  EXPECT_NEAR(r.affine.m[1][2], -0.3, 1e-9);
+  EXPECT_NEAR(r.affine.m[2][2], 1.2, 1e-9);
+  EXPECT_NEAR(r.affine.m[0][0], -1, 1e-12);
+  EXPECT_NEAR(r.affine.m[1][1], -1, 1e-12);
+  EXPECT_NEAR(r.affine.m[0][3], -5, 1e-9);
+  EXPECT_NEAR(r.affine.m[1][3], -6, 1e-9);
+  EXPECT_NEAR(r.affine.m[2][3], 7, 1e-9);
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, BitsAboveBitsStoredAreNotTheValue) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  // 12-bit signed values (ch2 * 16 - 2048 spans -2048..2032) with junk in bits 12..15.
+  const isc::Volume v = ch2_part(80, 4, isc::VoxelType::I16, 16, -2048);
+  write_series(v, d + "/b", "--bits-stored 12 --garbage-high-bits");
+  const isc::Volume r = isc::convert::read_dicom_series(d + "/b");
+  ASSERT_EQ(r.dims, v.dims);
+  EXPECT_TRUE(r.data == v.data) << "12-bit values not masked and sign-extended";
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, PerSliceRescaleGivesPhysicalFloats) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(85, 3, isc::VoxelType::U16);
+  write_series(v, d + "/p", "--slope 2 --per-slice-slope --intercept 5");
+  const isc::Volume r = isc::convert::read_dicom_series(d + "/p");
+  ASSERT_EQ(r.type, isc::VoxelType::F32);
+  EXPECT_EQ(r.scale_slope, 1);
+  EXPECT_EQ(r.scale_inter, 0);
+  const size_t per = size_t(v.dims[0]) * v.dims[1];
+  for (size_t k = 0; k < 3; ++k)
+    for (size_t i = 0; i < per; i += 997)
+      ASSERT_EQ(r.value(k * per + i), float(v.value(k * per + i) * 2.0 * double(k + 1) + 5)) << k << " " << i;
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, BrokenSeriesAreRefusedNamingTheFileAndTheRule) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(75, 6);
+  write_series(v, d + "/gap", "--drop 3");
+  std::string e = error_of(d + "/gap");
+  EXPECT_NE(e.find("evenly spaced"), std::string::npos) << e;
+  EXPECT_NE(e.find(d + "/gap/IM"), std::string::npos) << e;
+
+  write_series(v, d + "/dup", "--duplicate 2");
+  e = error_of(d + "/dup");
+  EXPECT_NE(e.find("same position"), std::string::npos) << e;
+
+  write_series(v, d + "/two/a", "--uid 1.2.3.4.1 --description first");
+  write_series(v, d + "/two/b", "--uid 1.2.3.4.2 --description second");
+  e = error_of(d + "/two");
+  EXPECT_NE(e.find("holds 2 series"), std::string::npos) << e;
+  EXPECT_NE(e.find("1.2.3.4.1 (6 files, CT, first)"), std::string::npos) << e;
+  isc::convert::DicomReadOptions pick;
+  pick.series_uid = "1.2.3.4.2";
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/two", pick).data == v.data);
+  pick.series_uid = "9.9";
+  EXPECT_NE(error_of(d + "/two", pick).find("no series with SeriesInstanceUID 9.9"), std::string::npos);
+
+  write_series(v, d + "/jls", "--compressed");
+  e = error_of(d + "/jls");
+  EXPECT_NE(e.find("TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.4.80"), std::string::npos) << e;
+  EXPECT_NE(e.find("gdcmconv --raw"), std::string::npos) << e;
+
+  // A file cut short inside its pixel data, among the others: named, with the byte count.
+  write_series(v, d + "/cut", "");
+  const std::string victim = d + "/cut/IM00002";
+  ASSERT_EQ(sh("truncate -s -5000 '" + victim + "'"), 0);
+  e = error_of(d + "/cut");
+  EXPECT_NE(e.find("IM00002"), std::string::npos) << e;
+  EXPECT_NE(e.find("PixelData (7FE0,0010)"), std::string::npos) << e;
+  // Alone, the same file is refused the same way.
+  e = error_of(victim);
+  EXPECT_NE(e.find(victim + ": byte "), std::string::npos) << e;
+
+  // Not DICOM at all, and an empty directory.
+  ASSERT_EQ(sh("mkdir -p '" + d + "/none' && echo hello > '" + d + "/none/a.txt'"), 0);
+  EXPECT_NE(error_of(d + "/none").find("no DICOM image files found"), std::string::npos);
+  EXPECT_NE(error_of(d + "/none/a.txt").find("not a DICOM image file"), std::string::npos);
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, EveryTruncationOfAFileIsAnErrorNotACrash) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(75, 2, isc::VoxelType::I16, 3, -100);
+  write_series(v, d + "/s", "--syntax implicit --slope 1 --intercept -1024");
+  std::ifstream in(d + "/s/IM00000", std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  // Every prefix of the header and a few of the pixel data.
+  size_t refused = 0;
+  for (size_t n = 0; n < bytes.size(); n += n < 1200 ? 1 : 4099) {
+    std::ofstream out(d + "/cut.dcm", std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), std::streamsize(n));
+    out.close();
+    try {
+      isc::convert::find_dicom_series(d + "/cut.dcm");
+    } catch (const isc::Error& e) {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find(d + "/cut.dcm"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(refused, 1000u);
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, RealCtSlicesShippedWithPydicomMatchItsPixelArrays) {
+  if (!have_pydicom()) GTEST_SKIP() << "/usr/bin/python3 has no pydicom/numpy";
+  if (!exists(kPydicomCt)) GTEST_SKIP() << kPydicomCt << " is absent (Debian python3-pydicom)";
+  const std::string d = tmpdir();
+  // pydicom's reading: the slices by position along the normal, each pixel_array.
+  const std::string py =
+      "import glob, numpy, pydicom, sys\n"
+      "fs = [pydicom.dcmread(f) for f in glob.glob(sys.argv[1] + '/*')]\n"
+      "n = numpy.cross(numpy.array(fs[0].ImageOrientationPatient[:3], float), "
+      "numpy.array(fs[0].ImageOrientationPatient[3:], float))\n"
+      "fs.sort(key=lambda s: float(numpy.dot(numpy.array(s.ImagePositionPatient, float), n)))\n"
+      "open(sys.argv[2], 'wb').write(numpy.stack([f.pixel_array.astype('<i4') for f in fs]).tobytes())\n"
+      "print(fs[0].Columns, fs[0].Rows, len(fs), float(fs[0].RescaleSlope), float(fs[0].RescaleIntercept))\n";
+  {
+    std::ofstream f(d + "/dump.py");
+    f << py;
+  }
+  ASSERT_EQ(sh("/usr/bin/python3 " + d + "/dump.py " + kPydicomCt + " " + d + "/ref.raw > " + d + "/ref.txt"), 0);
+  std::ifstream txt(d + "/ref.txt");
+  uint32_t nx = 0, ny = 0, nz = 0;
+  double slope = 0, inter = 0;
+  txt >> nx >> ny >> nz >> slope >> inter;
+  const isc::Volume r = isc::convert::read_dicom_series(kPydicomCt);
+  ASSERT_EQ(r.dims, (std::array<uint32_t, 3>{nx, ny, nz}));
+  EXPECT_EQ(r.modality, "CT");
+  EXPECT_EQ(r.scale_slope, slope);
+  EXPECT_EQ(r.scale_inter, inter);
+  std::ifstream raw(d + "/ref.raw", std::ios::binary);
+  std::vector<int32_t> ref(size_t(nx) * ny * nz);
+  raw.read(reinterpret_cast<char*>(ref.data()), std::streamsize(ref.size() * 4));
+  ASSERT_TRUE(raw);
+  for (size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(r.value(i), double(ref[i])) << "voxel " << i;
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, EncodeTakesADirectoryAndPhysicalIsovalues) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(70, 20, isc::VoxelType::I16, 1, 0);
+  write_series(v, d + "/s", "--slope 1 --intercept -1024 --modality MR --description 'ch2 slab'");
+  const std::string isc = std::string(ISC_BIN_DIR) + "/isc";
+  ASSERT_EQ(sh(isc + " encode " + d + "/s -o " + d + "/a.isc --iso -994 --physical --quiet"), 0);
+  const isc::File f = isc::read_file(d + "/a.isc");
+  ASSERT_EQ(f.surfaces.size(), 1u);
+  EXPECT_EQ(f.surfaces[0].isovalue, 30) << "-994 physical = 30 stored (intercept -1024)";
+  EXPECT_EQ(f.grid.dims, v.dims);
+  bool modality = false, description = false, source = false;
+  for (const auto& kv : f.metadata) {
+    modality |= kv.first == "modality" && kv.second == "MR";
+    description |= kv.first == "description" && kv.second == "ch2 slab";
+    source |= kv.first == "source" && kv.second == "s";
+  }
+  EXPECT_TRUE(modality && description && source);
+  // The same surface as the volume itself gives (same voxels; the affine only differs in sign conventions).
+  isc::EncodeOptions o;
+  o.isovalues = {30};
+  const isc::File g = isc::encode(v, o);
+  EXPECT_EQ(f.surfaces[0].edge_count, g.surfaces[0].edge_count);
+  EXPECT_EQ(f.surfaces[0].point_count, g.surfaces[0].point_count);
+  EXPECT_EQ(f.surfaces[0].stream[0], g.surfaces[0].stream[0]);
+  EXPECT_EQ(f.surfaces[0].stream[2], g.surfaces[0].stream[2]);
+  // --series on a volume file is a usage error; an unknown series an input error.
+  EXPECT_EQ(sh(isc + " encode " + kCh2 + " -o " + d + "/b.isc --iso 30 --series 1.2 --quiet 2> /dev/null"), 1);
+  EXPECT_EQ(sh(isc + " encode " + d + "/s -o " + d + "/c.isc --iso 30 --series 1.2 --quiet 2> /dev/null"), 2);
+  sh("rm -rf '" + d + "'");
+}
+
+}  // namespace
