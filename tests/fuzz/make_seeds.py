@@ -511,3 +511,38 @@ put("detached", "mhd_self", detached_input(mhd("MET_UCHAR", "input.mhd", "Header
 put("detached", "mhd_list", detached_input(mhd("MET_UCHAR", "LIST") + "input.raw\ninput.raw\n", ramp(n, 1), meta=True))
 put("detached", "mhd_format_list", detached_input(mhd("MET_UCHAR", "input%03d.raw 1 2 1"), ramp(n, 1), meta=True))
 put("detached", "mhd_space_in_name", detached_input(mhd("MET_UCHAR", "input raw"), ramp(n, 1), meta=True))
+
+# ------------------------------------------------------------------ dicom
+# Two files of a series written by pydicom (tests/converters/make_dicom_series.py),
+# in the TwoFiles layout of fuzz_dicom.cpp; skipped when /usr/bin/python3 has no
+# pydicom. Fixed UIDs: the same bytes on every run.
+def dicom_seeds():
+    import subprocess
+    import tempfile
+    try:
+        import numpy  # noqa: F401
+        import pydicom  # noqa: F401
+    except ImportError:
+        print("dicom seeds skipped: no pydicom/numpy")
+        return
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "converters", "make_dicom_series.py")
+    cases = [("explicit_u8", "uint8", 1, "--syntax explicit"),
+             ("implicit_i16", "int16", 2, "--syntax implicit --slope 2 --intercept -1024"),
+             ("big_u16", "uint16", 2, "--syntax big --orientation 0,1,0,0,0,-1 --spacing 0.5,0.7,2"),
+             ("bits12", "int16", 2, "--bits-stored 12 --garbage-high-bits --step 0,0.2,1.5"),
+             ("jpegls", "uint8", 1, "--compressed")]
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, dtype, size, opts in cases:
+            raw = os.path.join(tmp, name + ".raw")
+            with open(raw, "wb") as f:
+                f.write(ramp(8 * 6 * 2, size))
+            out = os.path.join(tmp, name)
+            subprocess.run(["/usr/bin/python3", script, raw, out, "--dims", "8,6,2", "--dtype", dtype,
+                            "--uid", "1.2.826.0.1.3680043.10.1234." + str(len(name))] + opts.split(), check=True)
+            files = sorted(os.listdir(out))
+            a = open(os.path.join(out, files[0]), "rb").read()
+            b = open(os.path.join(out, files[1]), "rb").read()
+            put("dicom", name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
+
+
+dicom_seeds()
