@@ -21,6 +21,10 @@
 //     (accessors without a bufferView: at most max(2^20, 16 n) elements) and
 //     64 (n + 1024) for VRML, so kMeshBound(n) = 256 MiB + 2048 n (12-byte
 //     vertices and triangles, 24-byte transient accessor values, vector growth).
+//   - the DICOM series reader (converters): every file's pixel data is checked
+//     against its Rows x Columns x BitsAllocated before the volume is
+//     allocated, and one file is held at a time: kVolumeBound(n) of the
+//     files' total n bytes.
 // Every hostile input must also be rejected with isc::Error (never a crash).
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -41,6 +45,7 @@
 #include "isc/volume.h"
 #include "../zlib_util.h"
 #ifdef ISC_HAVE_CONVERT
+#include "isc/convert/dicom.h"
 #include "isc/convert/mesh_import.h"
 #endif
 
@@ -320,6 +325,49 @@ void expect_mesh_bounded(Limits* t, const std::string& path, const std::string& 
   EXPECT_NE(msg.find(must_mention), std::string::npos) << msg;
   std::printf("  %s: %zu bytes in, peak heap %zu bytes (bound %zu): %s\n", fs::path(path).filename().c_str(), n, peak,
               kMeshBound(n), msg.substr(0, 160).c_str());
+}
+
+// A DICOM file (explicit VR little endian) of a slice at z claiming Rows x
+// Columns 32-bit pixels, with only four bytes of pixel data.
+Bytes dicom_slice(double z, uint16_t rows, uint16_t columns) {
+  Bytes b(128, 0);
+  const auto add = [&b](const std::string& s) { b.insert(b.end(), s.begin(), s.end()); };
+  const auto el = [&](uint16_t g, uint16_t e, const char* vr, std::string value) {
+    if (value.size() % 2) value.push_back(std::string(vr) == "UI" ? '\0' : ' ');
+    const uint8_t h[8] = {uint8_t(g), uint8_t(g >> 8), uint8_t(e), uint8_t(e >> 8), uint8_t(vr[0]), uint8_t(vr[1]),
+                          uint8_t(value.size()), uint8_t(value.size() >> 8)};
+    b.insert(b.end(), h, h + 8);
+    add(value);
+  };
+  const auto us = [](uint16_t v) { return std::string{char(v & 0xFF), char(v >> 8)}; };
+  add("DICM");
+  el(0x0002, 0x0010, "UI", "1.2.840.10008.1.2.1");
+  el(0x0020, 0x000E, "UI", "1.2.3");
+  el(0x0020, 0x0032, "DS", "0\\0\\" + std::to_string(z));
+  el(0x0020, 0x0037, "DS", "1\\0\\0\\0\\1\\0");
+  el(0x0028, 0x0010, "US", us(rows));
+  el(0x0028, 0x0011, "US", us(columns));
+  el(0x0028, 0x0030, "DS", "1\\1");
+  el(0x0028, 0x0100, "US", us(32));
+  el(0x0028, 0x0103, "US", us(0));
+  const uint8_t px[12] = {0xE0, 0x7F, 0x10, 0x00, 'O', 'W', 0, 0, 4, 0, 0, 0};
+  b.insert(b.end(), px, px + 12);
+  b.insert(b.end(), 4, 0x11);
+  return b;
+}
+
+TEST_F(Limits, DicomRowsAndColumnsFarBeyondThePixelData) {
+  // Two slices of 32768 x 1024 32-bit pixels claimed (256 MiB for the
+  // volume), four bytes each there.
+  write("a.dcm", dicom_slice(0, 1024, 32768));
+  const std::string b = write("b.dcm", dicom_slice(1, 1024, 32768));
+  const size_t n = 2 * size_t(fs::file_size(b));
+  std::string msg;
+  const std::string folder = fs::path(b).parent_path().string();
+  const size_t peak = peak_of_failing([&] { (void)isc::convert::read_dicom_series(folder); }, &msg);
+  EXPECT_LE(peak, kVolumeBound(n)) << msg;
+  EXPECT_NE(msg.find("PixelData (7FE0,0010) has 4 bytes"), std::string::npos) << msg;
+  std::printf("  %zu bytes in, peak heap %zu bytes (bound %zu): %s\n", n, peak, kVolumeBound(n), msg.substr(0, 160).c_str());
 }
 
 const char* kGltfHead =

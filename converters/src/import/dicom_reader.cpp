@@ -584,6 +584,13 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
         s.columns > limits::kMaxDim || uint64_t(s.rows) * s.columns > limits::kMaxSliceSize)
       fail(f, "Rows x Columns " + std::to_string(s.rows) + " x " + std::to_string(s.columns) +
                   " is outside 2..32768 each and 2^25 in all (spec §9)");
+    // The pixel data is there before the volume is allocated: memory follows
+    // the input, not the Rows and Columns a small file can claim.
+    const uint64_t need = uint64_t(s.rows) * s.columns * uint64_t(s.bits_allocated / 8);
+    if (unsupported.empty() && !d.encapsulated && d.pixel_length < need)
+      throw Error(ErrorCode::VolumeData, f + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
+                                             " bytes, fewer than Rows x Columns x BitsAllocated/8 = " +
+                                             std::to_string(need));
     if (!unsupported.empty())
       fail(f, "TransferSyntaxUID (0002,0010) is " + unsupported +
                   ", a compressed or deflated transfer syntax; only uncompressed files are read (decompress the "
