@@ -323,6 +323,67 @@ TEST(Dicom, RealCtSlicesShippedWithPydicomMatchItsPixelArrays) {
   sh("rm -rf '" + d + "'");
 }
 
+// dcm2niix (Debian dcm2niix), the converter most DICOM users go through,
+// writes the series as NIfTI; every voxel of our volume must be where its
+// volume puts the same value, in world coordinates (it may flip or reorder
+// the axes).
+void expect_same_as_dcm2niix(const std::string& series, const std::string& work) {
+  ASSERT_EQ(sh("mkdir -p '" + work + "' && dcm2niix -z n -b n -o '" + work + "' -f ref '" + series + "' > /dev/null 2>&1"),
+            0);
+  const isc::Volume ours = isc::convert::read_dicom_series(series);
+  const isc::Volume ref = isc::read_volume(work + "/ref.nii");
+  ASSERT_EQ(ours.voxel_count(), ref.voxel_count());
+  // The inverse of ref's affine, by Cramer's rule.
+  double a[3][3], inv[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) a[r][c] = ref.affine.m[r][c];
+  const double det = ref.affine.determinant();
+  ASSERT_NE(det, 0);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+      inv[r][c] = (a[r1][c1] * a[r2][c2] - a[r1][c2] * a[r2][c1]) / det;
+    }
+  const uint32_t nx = ours.dims[0], ny = ours.dims[1], nz = ours.dims[2];
+  size_t checked = 0;
+  for (uint32_t k = 0; k < nz; ++k)
+    for (uint32_t j = 0; j < ny; j += 1 + ny / 40)
+      for (uint32_t i = 0; i < nx; i += 1 + nx / 40) {
+        const std::array<double, 3> w = world(ours.affine, i, j, k);
+        double x[3];
+        for (int r = 0; r < 3; ++r)
+          x[r] = inv[r][0] * (w[0] - ref.affine.m[0][3]) + inv[r][1] * (w[1] - ref.affine.m[1][3]) +
+                 inv[r][2] * (w[2] - ref.affine.m[2][3]);
+        long idx[3];
+        for (int r = 0; r < 3; ++r) {
+          idx[r] = std::lround(x[r]);
+          ASSERT_NEAR(x[r], double(idx[r]), 1e-3) << "voxel " << i << "," << j << "," << k << " is off ref's grid";
+          ASSERT_GE(idx[r], 0);
+          ASSERT_LT(idx[r], long(ref.dims[r]));
+        }
+        const size_t o = (size_t(idx[2]) * ref.dims[1] + size_t(idx[1])) * ref.dims[0] + size_t(idx[0]);
+        ASSERT_EQ(ours.value((size_t(k) * ny + j) * nx + i) * ours.scale_slope + ours.scale_inter,
+                  ref.value(o) * (ref.scale_slope == 0 ? 1 : ref.scale_slope) + ref.scale_inter)
+            << "voxel " << i << "," << j << "," << k;
+        ++checked;
+      }
+  EXPECT_GT(checked, 100u);
+}
+
+TEST(Dicom, AgreesWithDcm2niixVoxelForVoxelInWorldCoordinates) {
+  if (sh("command -v dcm2niix > /dev/null") != 0) GTEST_SKIP() << "dcm2niix is not installed (Debian dcm2niix)";
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  if (exists(kPydicomCt)) expect_same_as_dcm2niix(kPydicomCt, d + "/ct5n");  // real CT slices
+  // An oblique series of real MRI data, with a rescale.
+  const isc::Volume v = ch2_part(70, 10, isc::VoxelType::I16, 4, -300);
+  write_series(v, d + "/obl",
+               "--orientation 0.866025403784,0.5,0,-0.469846310393,0.813797681349,0.342020143326 "
+               "--spacing 0.8,0.9,1.5 --origin 10,-20,30 --slope 0.5 --intercept -1024 --modality MR");
+  expect_same_as_dcm2niix(d + "/obl", d + "/obl_nii");
+  sh("rm -rf '" + d + "'");
+}
+
 TEST(Dicom, EncodeTakesADirectoryAndPhysicalIsovalues) {
   REQUIRE_INPUTS();
   const std::string d = tmpdir();
