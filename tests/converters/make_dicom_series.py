@@ -62,6 +62,8 @@ def main():
     ap.add_argument("--modality", default="CT")
     ap.add_argument("--description", default="libisc test series")
     ap.add_argument("--compressed", action="store_true")
+    ap.add_argument("--multiframe", action="store_true",
+                    help="one enhanced MR file, frames in shuffled order, geometry in functional groups")
     a = ap.parse_args()
 
     nx, ny, nz = (int(x) for x in a.dims.split(","))
@@ -84,6 +86,8 @@ def main():
     stored = a.bits_stored or bits
     signed = dtype.kind == "i"
     os.makedirs(a.out, exist_ok=True)
+    if a.multiframe:
+        return write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, series_uid, study_uid, frame_uid)
     rng = random.Random(1234)
     order = list(range(nz))
     rng.shuffle(order)  # file names in another order than the slices
@@ -153,6 +157,73 @@ def main():
             ds.PixelData = raw
             ds["PixelData"].VR = "OB" if bits == 8 else "OW"
         ds.save_as(name, write_like_original=False)
+    return 0
+
+
+def write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, series_uid, study_uid, frame_uid):
+    """PS3.3 C.7.6.16: one Enhanced MR Image file; per frame a PlanePositionSequence,
+    shared PixelMeasures, PlaneOrientation and PixelValueTransformation."""
+    enhanced_mr = "1.2.840.10008.5.1.4.1.1.4.1"
+    nz, ny, nx = vol.shape
+    order = list(range(nz))
+    random.Random(99).shuffle(order)  # frame f holds slice order[f]
+    meta = FileMetaDataset()
+    meta.MediaStorageSOPClassUID = enhanced_mr
+    sop_uid = series_uid + ".3" if a.uid else generate_uid()
+    meta.MediaStorageSOPInstanceUID = sop_uid
+    meta.TransferSyntaxUID = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian,
+                              "big": ExplicitVRBigEndian}[a.syntax]
+    name = os.path.join(a.out, "ENHANCED")
+    ds = FileDataset(name, {}, file_meta=meta, preamble=b"\0" * 128)
+    ds.is_little_endian = a.syntax != "big"
+    ds.is_implicit_VR = a.syntax == "implicit"
+    ds.SOPClassUID = enhanced_mr
+    ds.SOPInstanceUID = sop_uid
+    ds.StudyInstanceUID = study_uid
+    ds.SeriesInstanceUID = series_uid
+    ds.FrameOfReferenceUID = frame_uid
+    ds.Modality = "MR"
+    ds.SeriesDescription = a.description
+    ds.NumberOfFrames = nz
+    ds.Rows = ny
+    ds.Columns = nx
+    ds.SamplesPerPixel = 1
+    ds.PhotometricInterpretation = "MONOCHROME2"
+    bits = dtype.itemsize * 8
+    ds.BitsAllocated = bits
+    ds.BitsStored = bits
+    ds.HighBit = bits - 1
+    ds.PixelRepresentation = 1 if dtype.kind == "i" else 0
+    measures = Dataset()
+    measures.PixelSpacing = [ds_text(dr), ds_text(dc)]
+    measures.SliceThickness = ds_text(abs(dz))
+    orientation = Dataset()
+    orientation.ImageOrientationPatient = [ds_text(x) for x in iop]
+    shared = Dataset()
+    shared.PixelMeasuresSequence = [measures]
+    shared.PlaneOrientationSequence = [orientation]
+    if a.slope is not None or a.intercept is not None:
+        transform = Dataset()
+        transform.RescaleSlope = ds_text(a.slope if a.slope is not None else 1)
+        transform.RescaleIntercept = ds_text(a.intercept if a.intercept is not None else 0)
+        transform.RescaleType = "US"
+        shared.PixelValueTransformationSequence = [transform]
+    ds.SharedFunctionalGroupsSequence = [shared]
+    per = []
+    for f in range(nz):
+        position = Dataset()
+        position.ImagePositionPatient = [ds_text(x) for x in origin + order[f] * step]
+        content = Dataset()
+        content.InStackPositionNumber = order[f] + 1
+        item = Dataset()
+        item.PlanePositionSequence = [position]
+        item.FrameContentSequence = [content]
+        per.append(item)
+    ds.PerFrameFunctionalGroupsSequence = per
+    frames = np.stack([vol[order[f]] for f in range(nz)])
+    ds.PixelData = frames.astype(dtype.newbyteorder(">" if a.syntax == "big" else "<")).tobytes()
+    ds["PixelData"].VR = "OB" if bits == 8 else "OW"
+    ds.save_as(name, write_like_original=False)
     return 0
 
 

@@ -384,6 +384,46 @@ TEST(Dicom, AgreesWithDcm2niixVoxelForVoxelInWorldCoordinates) {
   sh("rm -rf '" + d + "'");
 }
 
+TEST(Dicom, EnhancedMultiFrameFileReadsLikeItsSeries) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = ch2_part(72, 9, isc::VoxelType::I16, 3, -200);
+  const std::string geometry =
+      "--orientation 0.866025403784,0.5,0,-0.469846310393,0.813797681349,0.342020143326 --spacing 0.8,0.9,1.5 "
+      "--origin 10,-20,30 --slope 0.5 --intercept -1024";
+  for (const char* syntax : {"explicit", "implicit", "big"}) {
+    const std::string dir = d + "/mf_" + syntax;
+    write_series(v, dir, geometry + " --multiframe --syntax " + syntax);
+    const isc::Volume r = isc::convert::read_dicom_series(dir);  // frames stored in shuffled order
+    ASSERT_EQ(r.dims, v.dims) << syntax;
+    EXPECT_TRUE(r.data == v.data) << syntax << ": voxels differ";
+    EXPECT_EQ(r.scale_slope, 0.5) << syntax;
+    EXPECT_EQ(r.scale_inter, -1024) << syntax;
+    EXPECT_EQ(r.modality, "MR");
+    // The same volume as the single-frame series of the same geometry.
+    const std::string sf = d + "/sf_" + syntax;
+    write_series(v, sf, geometry + " --syntax " + syntax);
+    const isc::Volume q = isc::convert::read_dicom_series(sf);
+    EXPECT_TRUE(q.data == r.data) << syntax;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) EXPECT_NEAR(q.affine.m[i][j], r.affine.m[i][j], 1e-9) << syntax;
+  }
+  if (sh("command -v dcm2niix > /dev/null") == 0) expect_same_as_dcm2niix(d + "/mf_explicit", d + "/mf_nii");
+  // The single file names itself.
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/mf_explicit/ENHANCED").data == v.data);
+  // A frame count the functional groups do not match, and frames cut short.
+  std::ifstream in(d + "/mf_explicit/ENHANCED", std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(sh("mkdir -p '" + d + "/short'"), 0);
+  {
+    std::ofstream out(d + "/short/ENHANCED", std::ios::binary);
+    out.write(bytes.data(), std::streamsize(bytes.size() - 3000));
+  }
+  std::string e = error_of(d + "/short/ENHANCED");
+  EXPECT_NE(e.find("PixelData (7FE0,0010)"), std::string::npos) << e;
+  sh("rm -rf '" + d + "'");
+}
+
 TEST(Dicom, EncodeTakesADirectoryAndPhysicalIsovalues) {
   REQUIRE_INPUTS();
   const std::string d = tmpdir();

@@ -38,7 +38,10 @@ constexpr uint32_t kTransferSyntax = tag(0x0002, 0x0010), kSeriesUid = tag(0x002
                    kBitsAllocated = tag(0x0028, 0x0100), kBitsStored = tag(0x0028, 0x0101),
                    kPixelRepresentation = tag(0x0028, 0x0103), kSamplesPerPixel = tag(0x0028, 0x0002),
                    kFrames = tag(0x0028, 0x0008), kIntercept = tag(0x0028, 0x1052), kSlope = tag(0x0028, 0x1053),
-                   kPhotometric = tag(0x0028, 0x0004), kPixelData = tag(0x7FE0, 0x0010);
+                   kPhotometric = tag(0x0028, 0x0004), kPixelData = tag(0x7FE0, 0x0010),
+                   kSharedGroups = tag(0x5200, 0x9229), kPerFrameGroups = tag(0x5200, 0x9230),
+                   kPixelMeasures = tag(0x0028, 0x9110), kPlaneOrientation = tag(0x0020, 0x9116),
+                   kPlanePosition = tag(0x0020, 0x9113), kValueTransformation = tag(0x0028, 0x9145);
 constexpr uint32_t kItem = tag(0xFFFE, 0xE000), kItemEnd = tag(0xFFFE, 0xE00D), kSequenceEnd = tag(0xFFFE, 0xE0DD);
 constexpr uint32_t kUndefined = 0xFFFFFFFFu;
 
@@ -74,12 +77,23 @@ std::string hex_tag(uint32_t t) {
   return b;
 }
 
-// One parsed file: the values of the known attributes (text for strings and
-// numbers in text, the number for US), and where the pixel data is.
-struct DicomFile {
-  std::vector<uint8_t> bytes;
+// A data set or sequence item: the values of the known attributes (text for
+// strings and numbers in text, the number for US) and the items of the kept
+// sequences (the functional groups of multi-frame files, PS3.3 C.7.6.16).
+struct Node {
   std::map<uint32_t, std::string> text;
   std::map<uint32_t, uint32_t> us;
+  std::map<uint32_t, std::vector<Node>> seqs;
+};
+
+bool kept_sequence(uint32_t t) {
+  return t == kSharedGroups || t == kPerFrameGroups || t == kPixelMeasures || t == kPlaneOrientation ||
+         t == kPlanePosition || t == kValueTransformation;
+}
+
+// One parsed file: its top-level data set and where the pixel data is.
+struct DicomFile : Node {
+  std::vector<uint8_t> bytes;
   std::string transfer_syntax;
   bool big_endian = false;
   size_t pixel_offset = 0, pixel_length = 0;
@@ -94,11 +108,12 @@ class Parser {
   // little endian; the data set in the transfer syntax it names.
   bool parse(DicomFile* out) {
     if (b_.size() < 132 || std::memcmp(b_.data() + 128, "DICM", 4) != 0) return false;
+    out_ = out;
     size_t at = 132;
     explicit_ = true;
     big_ = false;
     while (at + 4 <= b_.size() && u16(at) == 0x0002) {
-      if (!element(&at, 0, out, true)) break;
+      if (!element(&at, b_.size(), 0, out, true)) break;
     }
     const std::string ts = out->transfer_syntax = trimmed(out->text[kTransferSyntax]);
     if (ts == "1.2.840.10008.1.2") {
@@ -116,7 +131,7 @@ class Parser {
     }
     out->big_endian = big_;
     while (at < b_.size()) {
-      if (!element(&at, 0, out, false)) break;
+      if (!element(&at, b_.size(), 0, out, false)) break;
     }
     return true;
   }
@@ -131,6 +146,7 @@ class Parser {
     return big_ ? uint32_t(b_[at]) << 24 | uint32_t(b_[at + 1]) << 16 | uint32_t(b_[at + 2]) << 8 | b_[at + 3]
                 : uint32_t(b_[at]) | uint32_t(b_[at + 1]) << 8 | uint32_t(b_[at + 2]) << 16 | uint32_t(b_[at + 3]) << 24;
   }
+  uint32_t tag_at(size_t at) const { return uint32_t(u16(at)) << 16 | u16(at + 2); }
   [[noreturn]] void bad(size_t at, const std::string& what) const {
     fail(file_, "byte " + std::to_string(at) + ": " + what);
   }
@@ -142,18 +158,17 @@ class Parser {
     return v.substr(a, e - a);
   }
 
-  // One data element at *at; false at the end of the data set (pixel data).
-  // depth > 0: inside a sequence, where values are skipped.
-  bool element(size_t* at, int depth, DicomFile* out, bool meta) {
+  // One data element at *at, which must end by `end`; false at the pixel
+  // data of the top-level data set (the end of what is read). The known
+  // attributes go to `node` (nullptr: skipped), kept sequences to its items.
+  bool element(size_t* at, size_t end, int depth, Node* node, bool meta) {
     const size_t start = *at;
-    if (start + 8 > b_.size()) bad(start, "a data element header runs past the end of the file");
-    const uint32_t t = uint32_t(u16(start)) << 16 | u16(start + 2);
+    if (start + 8 > end) bad(start, "a data element header runs past the end of what holds it");
+    const uint32_t t = tag_at(start);
     uint32_t len;
     std::string vr;
     size_t value;
-    if (t == kItem || t == kItemEnd || t == kSequenceEnd) {
-      bad(start, "item tag " + hex_tag(t) + " outside a sequence");
-    }
+    if (t == kItem || t == kItemEnd || t == kSequenceEnd) bad(start, "item tag " + hex_tag(t) + " outside a sequence");
     if (explicit_ || meta) {
       vr.assign(reinterpret_cast<const char*>(b_.data() + start + 4), 2);
       const bool long_form = vr == "OB" || vr == "OD" || vr == "OF" || vr == "OL" || vr == "OV" || vr == "OW" ||
@@ -162,7 +177,7 @@ class Parser {
       if (!std::isupper(static_cast<unsigned char>(vr[0])) || !std::isupper(static_cast<unsigned char>(vr[1])))
         bad(start, "element " + hex_tag(t) + " has no value representation (explicit VR expected)");
       if (long_form) {
-        if (start + 12 > b_.size()) bad(start, "a data element header runs past the end of the file");
+        if (start + 12 > end) bad(start, "a data element header runs past the end of what holds it");
         len = u32(start + 8);
         value = start + 12;
       } else {
@@ -173,79 +188,84 @@ class Parser {
       len = u32(start + 4);
       value = start + 8;
       const char* k = known_vr(t);
-      vr = k ? k : (len == kUndefined ? "SQ" : "UN");
+      vr = k ? k : (len == kUndefined || kept_sequence(t) ? "SQ" : "UN");
     }
     if (depth == 0 && t == kPixelData) {
-      out->has_pixels = true;
-      out->encapsulated = len == kUndefined;
-      out->pixel_offset = value;
-      out->pixel_length = len == kUndefined ? b_.size() - value : len;
-      if (len != kUndefined && len > b_.size() - value)
+      out_->has_pixels = true;
+      out_->encapsulated = len == kUndefined;
+      out_->pixel_offset = value;
+      out_->pixel_length = len == kUndefined ? end - value : len;
+      if (len != kUndefined && len > end - value)
         bad(start, "PixelData (7FE0,0010) is " + std::to_string(len) + " bytes, more than the " +
-                       std::to_string(b_.size() - value) + " left in the file");
+                       std::to_string(end - value) + " left in the file");
       return false;
     }
+    Node* keep = node && kept_sequence(t) && vr == "SQ" ? node : nullptr;
+    std::vector<Node>* items = keep ? &keep->seqs[t] : nullptr;
     if (len == kUndefined) {
       if (vr != "SQ" && vr != "UN") bad(start, "element " + hex_tag(t) + " (" + vr + ") has an undefined length");
-      *at = skip_sequence(value, depth + 1);
+      *at = sequence(value, end, true, depth + 1, items);
       return true;
     }
-    if (len > b_.size() - value)
+    if (len > end - value)
       bad(start, "element " + hex_tag(t) + " is " + std::to_string(len) + " bytes, more than the " +
-                     std::to_string(b_.size() - value) + " left in the file");
-    if (vr == "SQ") {
-      skip_items(value, value + len, depth + 1);
-    } else if (depth == 0 && known_vr(t)) {
+                     std::to_string(end - value) + " left in what holds it");
+    if (vr == "SQ" || items) {
+      if (sequence(value, value + len, false, depth + 1, items) != value + len)
+        bad(start, "sequence " + hex_tag(t) + " does not end where its length says");
+    } else if (node && known_vr(t)) {
       if (std::strcmp(known_vr(t), "US") == 0) {
         if (len < 2) bad(start, "element " + hex_tag(t) + " (US) is " + std::to_string(len) + " bytes, not 2");
-        out->us[t] = u16(value);
+        node->us[t] = u16(value);
       } else {
-        out->text[t] = trimmed(std::string(reinterpret_cast<const char*>(b_.data() + value), len));
+        node->text[t] = trimmed(std::string(reinterpret_cast<const char*>(b_.data() + value), len));
       }
     }
     *at = value + len;
     return true;
   }
 
-  // Items of a sequence of defined length, [begin, end).
-  void skip_items(size_t begin, size_t end, int depth) {
-    if (depth > 32) bad(begin, "sequences nested more than 32 deep");
-    size_t at = begin;
-    while (at < end) {
-      if (at + 8 > end) bad(at, "a sequence item header runs past the end of its sequence");
-      const uint32_t t = uint32_t(u16(at)) << 16 | u16(at + 2), len = u32(at + 4);
-      if (t != kItem) bad(at, "expected an item tag (FFFE,E000) in a sequence, found " + hex_tag(t));
-      at = len == kUndefined ? skip_item_undefined(at + 8, depth) : checked_end(at + 8, len, end);
-    }
-  }
-  size_t checked_end(size_t value, uint32_t len, size_t end) const {
-    if (len > end - value) bad(value - 8, "a sequence item is longer than what holds it");
-    return value + len;
-  }
-  // A sequence of undefined length from `at`: items until (FFFE,E0DD).
-  size_t skip_sequence(size_t at, int depth) {
+  // The items of a sequence from `at`: up to `end` (defined length) or to
+  // (FFFE,E0DD) (undefined); each item's elements up to its length or to
+  // (FFFE,E00D). Parsed into *items when it is kept, else skipped. Returns
+  // the position after the sequence.
+  size_t sequence(size_t at, size_t end, bool undefined, int depth, std::vector<Node>* items) {
     if (depth > 32) bad(at, "sequences nested more than 32 deep");
     for (;;) {
-      if (at + 8 > b_.size()) bad(at, "a sequence of undefined length has no end (FFFE,E0DD)");
-      const uint32_t t = uint32_t(u16(at)) << 16 | u16(at + 2), len = u32(at + 4);
-      if (t == kSequenceEnd) return at + 8;
+      if (!undefined && at == end) return at;
+      if (at + 8 > end) bad(at, undefined ? "a sequence of undefined length has no end (FFFE,E0DD)"
+                                          : "a sequence item header runs past the end of its sequence");
+      const uint32_t t = tag_at(at), len = u32(at + 4);
+      if (undefined && t == kSequenceEnd) return at + 8;
       if (t != kItem) bad(at, "expected an item tag (FFFE,E000) in a sequence, found " + hex_tag(t));
-      at = len == kUndefined ? skip_item_undefined(at + 8, depth) : checked_end(at + 8, len, b_.size());
-    }
-  }
-  // An item of undefined length: elements until (FFFE,E00D).
-  size_t skip_item_undefined(size_t at, int depth) {
-    DicomFile ignore;
-    for (;;) {
-      if (at + 8 > b_.size()) bad(at, "an item of undefined length has no end (FFFE,E00D)");
-      const uint32_t t = uint32_t(u16(at)) << 16 | u16(at + 2);
-      if (t == kItemEnd) return at + 8;
-      if (!element(&at, depth, &ignore, false)) bad(at, "PixelData inside a sequence item");
+      Node* item = nullptr;
+      if (items) {
+        items->emplace_back();
+        item = &items->back();
+      }
+      size_t p = at + 8;
+      if (len == kUndefined) {
+        for (;;) {
+          if (p + 8 > end) bad(p, "an item of undefined length has no end (FFFE,E00D)");
+          if (tag_at(p) == kItemEnd) {
+            p += 8;
+            break;
+          }
+          if (!element(&p, end, depth, item, false)) bad(p, "PixelData inside a sequence item");
+        }
+      } else {
+        if (len > end - p) bad(at, "a sequence item is longer than what holds it");
+        const size_t item_end = p + len;
+        while (p < item_end)
+          if (!element(&p, item_end, depth, item, false)) bad(p, "PixelData inside a sequence item");
+      }
+      at = p;
     }
   }
 
   const std::string& file_;
   const std::vector<uint8_t>& b_;
+  DicomFile* out_ = nullptr;
   bool explicit_ = true, big_ = false;
 };
 
@@ -342,6 +362,8 @@ struct SliceInfo {
   int bits_allocated = 0, bits_stored = 0, representation = 0;
   double slope = 1, intercept = 0;
   double along = 0;  // position along the normal
+  uint32_t frame = 0;  // in a multi-frame file
+  std::string label;   // the file, and the frame of a multi-frame file, for messages
 };
 
 std::array<double, 3> cross(const std::array<double, 3>& a, const std::array<double, 3>& b) {
@@ -521,103 +543,149 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
   }
   const std::string where = path;
   if (notes->broken.count(series->uid)) fail(where, "a file of the series is broken: " + notes->broken[series->uid]);
-  if (series->files.size() < limits::kMinDim)
-    fail(series->files[0], "the series has " + std::to_string(series->files.size()) +
-                               " image file; a volume needs at least 2 slices (multi-frame files are not read)");
   if (series->files.size() > limits::kMaxDim)
     fail(where, "the series has " + std::to_string(series->files.size()) + " slices, more than 32768 (spec §9)");
 
-  // Attributes of every file.
+  // Attributes of every file, and of every frame of a multi-frame file.
   std::vector<SliceInfo> slices;
   for (const std::string& f : series->files) {
     DicomFile d;
     std::string unsupported;
     load(f, &d, &unsupported);
-    const auto text = [&](uint32_t t) { return d.text.count(t) ? d.text[t] : std::string(); };
-    const auto need_text = [&](uint32_t t, const char* name) {
-      const std::string v = text(t);
-      if (trim(v).empty()) fail(f, std::string("has no ") + name);
-      return v;
+    const auto text = [](const Node* n, uint32_t t) {
+      const auto it = n ? n->text.find(t) : std::map<uint32_t, std::string>::const_iterator();
+      return n && it != n->text.end() ? it->second : std::string();
     };
     const auto need_us = [&](uint32_t t, const char* name) {
       if (!d.us.count(t)) fail(f, std::string("has no ") + name);
       return d.us[t];
     };
-    SliceInfo s;
-    s.file = f;
-    const std::vector<double> ipp = numbers(f, need_text(kPosition, "ImagePositionPatient (0020,0032)"),
-                                            "ImagePositionPatient (0020,0032)", 3);
-    const std::vector<double> iop = numbers(f, need_text(kOrientation, "ImageOrientationPatient (0020,0037)"),
-                                            "ImageOrientationPatient (0020,0037)", 6);
-    const std::vector<double> ps =
-        numbers(f, need_text(kPixelSpacing, "PixelSpacing (0028,0030)"), "PixelSpacing (0028,0030)", 2);
-    for (int a = 0; a < 3; ++a) s.position[a] = ipp[a], s.row[a] = iop[a], s.col[a] = iop[3 + a];
-    s.row_spacing = ps[0];
-    s.col_spacing = ps[1];
-    if (!(s.row_spacing > 0) || !(s.col_spacing > 0)) fail(f, "PixelSpacing (0028,0030) must be positive");
-    s.rows = need_us(kRows, "Rows (0028,0010)");
-    s.columns = need_us(kColumns, "Columns (0028,0011)");
-    s.bits_allocated = int(need_us(kBitsAllocated, "BitsAllocated (0028,0100)"));
-    s.bits_stored = d.us.count(kBitsStored) ? int(d.us[kBitsStored]) : s.bits_allocated;
-    s.representation = int(need_us(kPixelRepresentation, "PixelRepresentation (0028,0103)"));
+    SliceInfo c;  // what all frames of the file share
+    c.file = f;
+    c.rows = need_us(kRows, "Rows (0028,0010)");
+    c.columns = need_us(kColumns, "Columns (0028,0011)");
+    c.bits_allocated = int(need_us(kBitsAllocated, "BitsAllocated (0028,0100)"));
+    c.bits_stored = d.us.count(kBitsStored) ? int(d.us[kBitsStored]) : c.bits_allocated;
+    c.representation = int(need_us(kPixelRepresentation, "PixelRepresentation (0028,0103)"));
     if (d.us.count(kSamplesPerPixel) && d.us[kSamplesPerPixel] != 1)
       fail(f, "SamplesPerPixel (0028,0002) is " + std::to_string(d.us[kSamplesPerPixel]) +
                   ": colour images are not volumes of one value per voxel");
-    const std::string photometric = trim(text(kPhotometric));
+    const std::string photometric = trim(text(&d, kPhotometric));
     if (!photometric.empty() && photometric != "MONOCHROME1" && photometric != "MONOCHROME2")
       fail(f, "PhotometricInterpretation (0028,0004) is " + photometric + ", not MONOCHROME1 or MONOCHROME2");
-    if (!trim(text(kFrames)).empty() && numbers(f, text(kFrames), "NumberOfFrames (0028,0008)", 1)[0] > 1)
-      fail(f, "NumberOfFrames (0028,0008) is " + trim(text(kFrames)) +
-                  ": multi-frame (enhanced) files are not read; a series of single-frame files is");
-    if (!trim(text(kSlope)).empty()) s.slope = numbers(f, text(kSlope), "RescaleSlope (0028,1053)", 1)[0];
-    if (!trim(text(kIntercept)).empty())
-      s.intercept = numbers(f, text(kIntercept), "RescaleIntercept (0028,1052)", 1)[0];
-    if (s.slope == 0) fail(f, "RescaleSlope (0028,1053) is 0");
-    if (s.bits_allocated != 8 && s.bits_allocated != 16 && s.bits_allocated != 32)
-      fail(f, "BitsAllocated (0028,0100) is " + std::to_string(s.bits_allocated) + ", not 8, 16 or 32");
-    if (s.bits_stored < 1 || s.bits_stored > s.bits_allocated)
-      fail(f, "BitsStored (0028,0101) is " + std::to_string(s.bits_stored) + ", not 1.." +
-                  std::to_string(s.bits_allocated));
-    if (s.representation != 0 && s.representation != 1)
-      fail(f, "PixelRepresentation (0028,0103) is " + std::to_string(s.representation) + ", not 0 or 1");
-    if (s.rows < limits::kMinDim || s.columns < limits::kMinDim || s.rows > limits::kMaxDim ||
-        s.columns > limits::kMaxDim || uint64_t(s.rows) * s.columns > limits::kMaxSliceSize)
-      fail(f, "Rows x Columns " + std::to_string(s.rows) + " x " + std::to_string(s.columns) +
+    if (c.bits_allocated != 8 && c.bits_allocated != 16 && c.bits_allocated != 32)
+      fail(f, "BitsAllocated (0028,0100) is " + std::to_string(c.bits_allocated) + ", not 8, 16 or 32");
+    if (c.bits_stored < 1 || c.bits_stored > c.bits_allocated)
+      fail(f, "BitsStored (0028,0101) is " + std::to_string(c.bits_stored) + ", not 1.." +
+                  std::to_string(c.bits_allocated));
+    if (c.representation != 0 && c.representation != 1)
+      fail(f, "PixelRepresentation (0028,0103) is " + std::to_string(c.representation) + ", not 0 or 1");
+    if (c.rows < limits::kMinDim || c.columns < limits::kMinDim || c.rows > limits::kMaxDim ||
+        c.columns > limits::kMaxDim || uint64_t(c.rows) * c.columns > limits::kMaxSliceSize)
+      fail(f, "Rows x Columns " + std::to_string(c.rows) + " x " + std::to_string(c.columns) +
                   " is outside 2..32768 each and 2^25 in all (spec §9)");
-    // The pixel data is there before the volume is allocated: memory follows
-    // the input, not the Rows and Columns a small file can claim.
-    const uint64_t need = uint64_t(s.rows) * s.columns * uint64_t(s.bits_allocated / 8);
-    if (unsupported.empty() && !d.encapsulated && d.pixel_length < need)
-      throw Error(ErrorCode::VolumeData, f + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
-                                             " bytes, fewer than Rows x Columns x BitsAllocated/8 = " +
-                                             std::to_string(need));
     if (!unsupported.empty())
       fail(f, "TransferSyntaxUID (0002,0010) is " + unsupported +
                   ", a compressed or deflated transfer syntax; only uncompressed files are read (decompress the "
                   "series first, e.g. with gdcmconv --raw IN OUT or dcmdjpeg IN OUT)");
-    slices.push_back(s);
+    uint32_t frames = 1;
+    if (!trim(text(&d, kFrames)).empty()) {
+      const double n = numbers(f, text(&d, kFrames), "NumberOfFrames (0028,0008)", 1)[0];
+      if (!(n >= 1 && n <= limits::kMaxDim && n == std::floor(n)))
+        fail(f, "NumberOfFrames (0028,0008) is " + trim(text(&d, kFrames)) + ", not a whole number in 1..32768");
+      frames = uint32_t(n);
+    }
+    if (frames > 1 && series->files.size() > 1)
+      fail(f, "is a multi-frame file (NumberOfFrames " + std::to_string(frames) +
+                  ") in a series of several files; read it alone with --series or as its own folder");
+    // The pixel data is there before the volume is allocated: memory follows
+    // the input, not the Rows, Columns and frames a small file can claim.
+    const uint64_t need = uint64_t(c.rows) * c.columns * uint64_t(c.bits_allocated / 8) * frames;
+    if (d.encapsulated)
+      fail(f, "PixelData (7FE0,0010) is encapsulated (compressed) in an uncompressed transfer syntax");
+    if (d.pixel_length < need)
+      throw Error(ErrorCode::VolumeData, f + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
+                                             " bytes, fewer than Rows x Columns x BitsAllocated/8" +
+                                             (frames > 1 ? " x NumberOfFrames" : "") + " = " + std::to_string(need));
+    // PS3.3 C.7.6.16: in a multi-frame file the geometry and the rescale of a
+    // frame are in its item of the per-frame functional groups, or in the
+    // shared ones.
+    const auto per = d.seqs.find(kPerFrameGroups);
+    if (frames > 1 && (per == d.seqs.end() || per->second.size() != frames))
+      fail(f, "PerFrameFunctionalGroupsSequence (5200,9230) has " +
+                  std::to_string(per == d.seqs.end() ? 0 : per->second.size()) + " items, NumberOfFrames says " +
+                  std::to_string(frames));
+    const auto group = [&](uint32_t frame, uint32_t seq) -> const Node* {
+      if (frames == 1) return nullptr;
+      const Node& item = per->second[frame];
+      const auto it = item.seqs.find(seq);
+      if (it != item.seqs.end() && !it->second.empty()) return &it->second[0];
+      const auto shared = d.seqs.find(kSharedGroups);
+      if (shared != d.seqs.end() && !shared->second.empty()) {
+        const auto jt = shared->second[0].seqs.find(seq);
+        if (jt != shared->second[0].seqs.end() && !jt->second.empty()) return &jt->second[0];
+      }
+      return nullptr;
+    };
+    for (uint32_t fr = 0; fr < frames; ++fr) {
+      SliceInfo s = c;
+      s.frame = fr;
+      s.label = frames > 1 ? f + " (frame " + std::to_string(fr + 1) + ")" : f;
+      const Node* pos = frames > 1 ? group(fr, kPlanePosition) : &d;
+      const Node* orient = frames > 1 ? group(fr, kPlaneOrientation) : &d;
+      const Node* measures = frames > 1 ? group(fr, kPixelMeasures) : &d;
+      const Node* rescale = frames > 1 ? group(fr, kValueTransformation) : &d;
+      if (!rescale) rescale = &d;
+      const char* in_groups = frames > 1 ? " in its functional groups" : "";
+      const auto need_text = [&](const Node* n, uint32_t t, const char* name) {
+        const std::string v = text(n, t);
+        if (trim(v).empty()) fail(s.label, std::string("has no ") + name + in_groups);
+        return v;
+      };
+      const std::vector<double> ipp = numbers(s.label, need_text(pos, kPosition, "ImagePositionPatient (0020,0032)"),
+                                              "ImagePositionPatient (0020,0032)", 3);
+      const std::vector<double> iop =
+          numbers(s.label, need_text(orient, kOrientation, "ImageOrientationPatient (0020,0037)"),
+                  "ImageOrientationPatient (0020,0037)", 6);
+      const std::vector<double> ps = numbers(s.label, need_text(measures, kPixelSpacing, "PixelSpacing (0028,0030)"),
+                                             "PixelSpacing (0028,0030)", 2);
+      for (int a = 0; a < 3; ++a) s.position[a] = ipp[a], s.row[a] = iop[a], s.col[a] = iop[3 + a];
+      s.row_spacing = ps[0];
+      s.col_spacing = ps[1];
+      if (!(s.row_spacing > 0) || !(s.col_spacing > 0)) fail(s.label, "PixelSpacing (0028,0030) must be positive");
+      if (!trim(text(rescale, kSlope)).empty())
+        s.slope = numbers(s.label, text(rescale, kSlope), "RescaleSlope (0028,1053)", 1)[0];
+      if (!trim(text(rescale, kIntercept)).empty())
+        s.intercept = numbers(s.label, text(rescale, kIntercept), "RescaleIntercept (0028,1052)", 1)[0];
+      if (s.slope == 0) fail(s.label, "RescaleSlope (0028,1053) is 0");
+      slices.push_back(s);
+    }
   }
+  if (slices.size() < limits::kMinDim)
+    fail(slices[0].label, "the series has one image; a volume needs at least 2 slices");
+  if (slices.size() > limits::kMaxDim)
+    fail(where, "the series has " + std::to_string(slices.size()) + " slices, more than 32768 (spec §9)");
 
   // One orientation, pixel grid and pixel format for all.
   const SliceInfo& first = slices[0];
   const double row_len = std::sqrt(dot(first.row, first.row)), col_len = std::sqrt(dot(first.col, first.col));
   if (std::fabs(row_len - 1) > 1e-3 || std::fabs(col_len - 1) > 1e-3 || std::fabs(dot(first.row, first.col)) > 1e-3)
-    fail(first.file, "ImageOrientationPatient (0020,0037) is not two orthogonal unit vectors");
+    fail(first.label, "ImageOrientationPatient (0020,0037) is not two orthogonal unit vectors");
   const std::array<double, 3> normal = cross(first.row, first.col);
   for (SliceInfo& s : slices) {
     for (int a = 0; a < 3; ++a)
       if (std::fabs(s.row[a] - first.row[a]) > 1e-4 || std::fabs(s.col[a] - first.col[a]) > 1e-4)
-        fail(s.file, "ImageOrientationPatient (0020,0037) differs from that of " + first.file +
+        fail(s.label, "ImageOrientationPatient (0020,0037) differs from that of " + first.label +
                          ": the files are not one stack of parallel slices");
     if (s.rows != first.rows || s.columns != first.columns)
-      fail(s.file, "Rows x Columns " + std::to_string(s.rows) + " x " + std::to_string(s.columns) + " differs from " +
-                       std::to_string(first.rows) + " x " + std::to_string(first.columns) + " of " + first.file);
+      fail(s.label, "Rows x Columns " + std::to_string(s.rows) + " x " + std::to_string(s.columns) + " differs from " +
+                       std::to_string(first.rows) + " x " + std::to_string(first.columns) + " of " + first.label);
     if (std::fabs(s.row_spacing - first.row_spacing) > 1e-4 * first.row_spacing ||
         std::fabs(s.col_spacing - first.col_spacing) > 1e-4 * first.col_spacing)
-      fail(s.file, "PixelSpacing (0028,0030) differs from that of " + first.file);
+      fail(s.label, "PixelSpacing (0028,0030) differs from that of " + first.label);
     if (s.bits_allocated != first.bits_allocated || s.bits_stored != first.bits_stored ||
         s.representation != first.representation)
-      fail(s.file, "BitsAllocated, BitsStored or PixelRepresentation differs from that of " + first.file);
+      fail(s.label, "BitsAllocated, BitsStored or PixelRepresentation differs from that of " + first.label);
     s.along = dot(s.position, normal);
   }
   std::stable_sort(slices.begin(), slices.end(), [](const SliceInfo& a, const SliceInfo& b) { return a.along < b.along; });
@@ -632,11 +700,11 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
   for (size_t k = 0; k + 1 < nz; ++k) {
     const double d = slices[k + 1].along - slices[k].along;
     if (d <= 1e-3 * std::max(first.row_spacing, first.col_spacing))
-      fail(slices[k + 1].file, "lies at the same position as " + slices[k].file + " (" +
+      fail(slices[k + 1].label, "lies at the same position as " + slices[k].label + " (" +
                                    vec_text(slices[k].position) +
                                    "): the series holds more than one volume (echoes, phases or repeats)");
     if (std::fabs(d - gap) > 0.01 * gap)
-      fail(slices[k + 1].file, "is " + num_text(d) + " mm from the slice before it (" + slices[k].file +
+      fail(slices[k + 1].label, "is " + num_text(d) + " mm from the slice before it (" + slices[k].label +
                                    "), but the series' slices are " + num_text(gap) +
                                    " mm apart on average: a volume needs evenly spaced slices (a missing slice?)");
   }
@@ -644,7 +712,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     std::array<double, 3> off;
     for (int a = 0; a < 3; ++a) off[a] = slices[k].position[a] - (slices.front().position[a] + double(k) * step[a]);
     if (std::sqrt(dot(off, off)) > 0.01 * step_len + 1e-3)
-      fail(slices[k].file, "ImagePositionPatient (0020,0032) " + vec_text(slices[k].position) +
+      fail(slices[k].label, "ImagePositionPatient (0020,0032) " + vec_text(slices[k].position) +
                                " is off the line through the first and last slice's positions: the slices are not "
                                "one regular stack");
   }
@@ -662,19 +730,19 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
   for (const SliceInfo& s : slices)
     one_rescale = one_rescale && s.slope == first.slope && s.intercept == first.intercept;
 
+  DicomFile multi;  // a multi-frame file: read once
   for (size_t k = 0; k < nz; ++k) {
     const SliceInfo& s = slices[k];
-    DicomFile d;
+    DicomFile one;
     std::string unsupported;
-    load(s.file, &d, &unsupported);  // read again: one slice in memory at a time
-    if (d.encapsulated)
-      fail(s.file, "PixelData (7FE0,0010) is encapsulated (compressed) in an uncompressed transfer syntax");
-    if (d.pixel_length < slice_bytes)
-      throw Error(ErrorCode::VolumeData, s.file + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
-                                             " bytes, fewer than Rows x Columns x BitsAllocated/8 = " +
-                                             std::to_string(slice_bytes));
+    const bool one_file = series->files.size() == 1;  // a multi-frame file
+    if (!one_file || k == 0) load(s.file, one_file ? &multi : &one, &unsupported);
+    const DicomFile& d = one_file ? multi : one;
+    const uint64_t at = uint64_t(s.frame) * slice_bytes;
+    if (d.encapsulated || d.pixel_length < at + slice_bytes)
+      throw Error(ErrorCode::VolumeData, s.label + ": PixelData (7FE0,0010) changed while it was read");
     uint8_t* out = v.data.data() + k * slice_bytes;
-    std::memcpy(out, d.bytes.data() + d.pixel_offset, slice_bytes);
+    std::memcpy(out, d.bytes.data() + d.pixel_offset + at, slice_bytes);
     if (d.big_endian && bytes > 1)
       for (size_t i = 0; i < slice_bytes; i += bytes) std::reverse(out + i, out + i + bytes);
     // Only BitsStored bits are the value: the others are masked off, or are

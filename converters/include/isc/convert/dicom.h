@@ -1,5 +1,5 @@
-// DICOM input: one series of single-frame image files (CT, MR, PET, ...) as a
-// volume. The files are parsed by libisc's own bounded reader (uncompressed
+// DICOM input: one series (CT, MR, PET, ...) of single-frame image files, or
+// one enhanced multi-frame file, as a volume. The files are parsed by libisc's own bounded reader (uncompressed
 // transfer syntaxes: implicit VR little endian, explicit VR little and big
 // endian); compressed files are refused with a message that says how to
 // decompress them. Safe for untrusted input: every rule broken throws
@@ -38,6 +38,8 @@ struct DicomReadOptions {
 };
 
 // One series as a volume:
+// - a multi-frame file (alone in its series) gives each frame's geometry and
+//   rescale in its functional groups (PS3.3 C.7.6.16), per frame or shared;
 // - slices ordered by ImagePositionPatient along the normal of
 //   ImageOrientationPatient (file names and InstanceNumber do not matter);
 //   they must share rows, columns, orientation, pixel spacing and pixel
