@@ -7,7 +7,8 @@
 // emptied scratch folder as a.dcm and b.dcm, and the folder is read.
 //
 // Properties: every read either throws isc::Error or gives a consistent
-// volume (volume_check.h) of two slices, one per file, of the files' format.
+// volume (volume_check.h) of at least two slices: two single-frame files, or
+// one multi-frame file (the other not an image).
 #include <cstdint>
 #include <string>
 
@@ -34,8 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   isc_fuzz::check_volume(kTarget, v);
-  if (v.dims[2] != 2) isc_fuzz::fail(kTarget, "two files read to " + std::to_string(v.dims[2]) + " slices");
+  if (v.dims[2] < 2) isc_fuzz::fail(kTarget, "a volume of " + std::to_string(v.dims[2]) + " slice");
   if (v.format != "dicom") isc_fuzz::fail(kTarget, "format is not dicom");
-  if (in.kind != isc_fuzz::Companion::Regular) isc_fuzz::fail(kTarget, "a series reads without its second file");
   return 0;
 }

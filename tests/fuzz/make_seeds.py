@@ -530,7 +530,9 @@ def dicom_seeds():
              ("implicit_i16", "int16", 2, "--syntax implicit --slope 2 --intercept -1024"),
              ("big_u16", "uint16", 2, "--syntax big --orientation 0,1,0,0,0,-1 --spacing 0.5,0.7,2"),
              ("bits12", "int16", 2, "--bits-stored 12 --garbage-high-bits --step 0,0.2,1.5"),
-             ("jpegls", "uint8", 1, "--compressed")]
+             ("jpegls", "uint8", 1, "--compressed"),
+             ("multiframe_i16", "int16", 2, "--multiframe --slope 0.5 --intercept -1024"),
+             ("multiframe_implicit", "uint8", 1, "--multiframe --syntax implicit")]
     with tempfile.TemporaryDirectory() as tmp:
         for name, dtype, size, opts in cases:
             raw = os.path.join(tmp, name + ".raw")
@@ -541,7 +543,7 @@ def dicom_seeds():
                             "--uid", "1.2.826.0.1.3680043.10.1234." + str(len(name))] + opts.split(), check=True)
             files = sorted(os.listdir(out))
             a = open(os.path.join(out, files[0]), "rb").read()
-            b = open(os.path.join(out, files[1]), "rb").read()
+            b = open(os.path.join(out, files[1]), "rb").read() if len(files) > 1 else b""  # multi-frame: one file
             put("dicom", name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
 
 
