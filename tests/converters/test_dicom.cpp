@@ -424,6 +424,34 @@ TEST(Dicom, EnhancedMultiFrameFileReadsLikeItsSeries) {
   sh("rm -rf '" + d + "'");
 }
 
+TEST(Dicom, EveryPydicomTestFileReadsOrIsRefusedWithAnError) {
+  // pydicom's test files: real and crafted ones (big endian, implicit VR,
+  // compressed, truncated, DICOMDIRs, reports, RT objects, private
+  // sequences). Each one alone is a volume, or an isc::Error naming it.
+  const std::string root = "/usr/lib/python3/dist-packages/pydicom/data/test_files";
+  if (!exists(root)) GTEST_SKIP() << root << " is absent (Debian python3-pydicom)";
+  const std::string list = tmpdir() + "/files.txt";
+  ASSERT_EQ(sh("find '" + root + "' -type f | sort > '" + list + "'"), 0);
+  std::ifstream in(list);
+  size_t files = 0, volumes = 0;
+  for (std::string f; std::getline(in, f);) {
+    ++files;
+    try {
+      const isc::Volume v = isc::convert::read_dicom_series(f);
+      EXPECT_GE(v.dims[2], 2u) << f;
+      EXPECT_EQ(v.data.size(), v.voxel_count() * isc::voxel_size(v.type)) << f;
+      ++volumes;
+    } catch (const isc::Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(root, 0), 0u) << f << ": the message does not start with a file name: " << m;
+    }
+  }
+  EXPECT_GT(files, 100u);
+  EXPECT_GT(volumes, 0u) << "the CT5N and MR series of dicomdirtests read";
+  std::printf("  %zu files: %zu read as volumes, the others refused\n", files, volumes);
+  sh("rm -rf '" + list.substr(0, list.find_last_of('/')) + "'");
+}
+
 TEST(Dicom, EncodeTakesADirectoryAndPhysicalIsovalues) {
   REQUIRE_INPUTS();
   const std::string d = tmpdir();
