@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -338,11 +339,12 @@ std::vector<double> numbers(const std::string& file, const std::string& value, c
   size_t at = 0;
   while (at <= text.size()) {
     const size_t end = std::min(text.find('\\', at), text.size());
-    const std::string item = trim(text.substr(at, end - at));
-    char* stop = nullptr;
-    errno = 0;
-    const double v = std::strtod(item.c_str(), &stop);
-    if (item.empty() || *stop != '\0' || errno != 0 || !std::isfinite(v))
+    std::string item = trim(text.substr(at, end - at));
+    if (!item.empty() && item[0] == '+') item.erase(0, 1);  // DS and IS may carry a sign
+    double v = 0;
+    // std::from_chars: the C locale's decimal point whatever the program's locale.
+    const auto r = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size() || !std::isfinite(v))
       fail(file, std::string(name) + " is \"" + text + "\", not " + std::to_string(count) + " number" +
                      (count == 1 ? "" : "s") + " separated by backslashes");
     out.push_back(v);
