@@ -6,8 +6,9 @@
 // input must answer with an error instead. Only what a volume needs is read:
 // the PS3.10 file meta information, then the top-level data elements of the
 // data set up to the pixel data, in the uncompressed transfer syntaxes
-// (implicit VR little endian, explicit VR little and big endian); sequences
-// are skipped by their lengths or delimiters, nested at most 32 deep. Every
+// (implicit VR little endian, explicit VR little and big endian), with the
+// functional-group sequences of multi-frame files; other sequences are
+// skipped by their lengths or delimiters, nested at most 32 deep. Every
 // length is checked against the bytes left before it is used.
 #include "isc/convert/dicom.h"
 
@@ -27,6 +28,8 @@
 
 #include "format/limits.h"
 #include "isc/error.h"
+#include "util/path.h"
+#include "util/read_file.h"
 
 namespace isc::convert {
 namespace {
@@ -94,8 +97,9 @@ bool kept_sequence(uint32_t t) {
 
 // One parsed file: its top-level data set and where the pixel data is.
 struct DicomFile : Node {
-  std::vector<uint8_t> bytes;
+  std::vector<uint8_t> bytes;  // the whole file (released once the header is parsed, in a scan)
   std::string transfer_syntax;
+  std::string unsupported_ts;  // a transfer syntax whose header is read but not its pixels
   bool big_endian = false;
   size_t pixel_offset = 0, pixel_length = 0;
   bool has_pixels = false, encapsulated = false;
@@ -128,7 +132,7 @@ class Parser {
     } else if (ts.empty()) {
       fail(file_, "the file meta information has no TransferSyntaxUID (0002,0010)");
     } else {
-      unsupported_ts_ = ts;  // the header may still be read (explicit VR LE), the pixels not
+      out->unsupported_ts = ts;  // the header may still be read (explicit VR LE), the pixels not
     }
     out->big_endian = big_;
     while (at < b_.size()) {
@@ -137,7 +141,6 @@ class Parser {
     return true;
   }
 
-  std::string unsupported_ts_;
 
  private:
   uint16_t u16(size_t at) const {
@@ -272,21 +275,12 @@ class Parser {
 
 // Reads and parses `file`; false when it is not a PS3.10 file (no "DICM").
 // The whole file is read: one slice is small next to the volume.
-bool load(const std::string& file, DicomFile* out, std::string* unsupported_ts) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(ErrorCode::Io, file + ": cannot open: " + std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0);
-  if (size < 0) throw Error(ErrorCode::Io, file + ": cannot read its size");
-  if (uint64_t(size) > (uint64_t(1) << 31)) fail(file, "is over 2 GiB, larger than any slice of a volume");
-  out->bytes.resize(size_t(size));
-  if (size > 0 && !in.read(reinterpret_cast<char*>(out->bytes.data()), size))
-    throw Error(ErrorCode::Io, file + ": cannot read");
-  Parser p(file, out->bytes);
-  if (!p.parse(out)) return false;
-  *unsupported_ts = p.unsupported_ts_;
-  return true;
+bool load(const std::string& file, DicomFile* out) {
+  struct stat st;
+  if (::stat(file.c_str(), &st) == 0 && uint64_t(st.st_size) > (uint64_t(1) << 31))
+    fail(file, "is over 2 GiB, larger than any slice of a volume");
+  out->bytes = detail::read_whole_file(file);
+  return Parser(file, out->bytes).parse(out);
 }
 
 bool is_directory(const std::string& path) {
@@ -415,44 +409,10 @@ bool same_file(const std::string& a, const std::string& b) {
   return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
-// The series files of a directory scan: parsed, with the image attributes.
-// A file that is not PS3.10, or has no Rows, is not an image and is passed
-// over; a PS3.10 file that breaks the format is an error.
-struct Scanned {
-  std::string file, uid, description, modality;
-};
-
-// PS3.10 files that break the format are passed over too when they are
-// among others (a DICOMDIR, a report), and counted in *unreadable with the
-// first one's message; a file given alone is read or refused.
-// A broken file whose SeriesInstanceUID was read before the break (a slice
-// cut short in its pixel data) is recorded by series in *broken: reading that
-// series is then an error, not a volume without the slice.
-std::vector<Scanned> scan_files(const std::vector<std::string>& files, const std::string& only, size_t* unreadable,
-                                std::string* first_problem, std::map<std::string, std::string>* broken) {
-  std::vector<Scanned> out;
-  for (const std::string& f : files) {
-    DicomFile d;
-    std::string ts;
-    try {
-      if (!load(f, &d, &ts)) continue;
-    } catch (const Error& e) {
-      if (!only.empty() && same_file(f, only)) throw;
-      if (d.text.count(kSeriesUid)) {
-        broken->emplace(d.text[kSeriesUid], e.what());
-      } else if ((*unreadable)++ == 0) {
-        *first_problem = e.what();
-      }
-      continue;
-    }
-    if (!d.us.count(kRows) || !d.has_pixels) continue;
-    out.push_back(Scanned{f, d.text[kSeriesUid], d.text[kSeriesDescription], d.text[kModality]});
-  }
-  return out;
-}
-
-// Set by find_dicom_series for read_dicom_series' messages.
+// What a scan found besides the series: the parsed headers of the image
+// files, and the files it passed over (for read_dicom_series' messages).
 struct ScanNotes {
+  std::map<std::string, DicomFile> headers;  // by file; bytes released
   size_t unreadable = 0;
   std::string first_problem;
   std::map<std::string, std::string> broken;  // by SeriesInstanceUID: the first broken file's message
@@ -463,18 +423,45 @@ struct ScanNotes {
   }
 };
 
+// The image files among `files`, their headers in notes->headers. A file that
+// is not PS3.10, or has no Rows or no PixelData, is not an image and is passed
+// over. PS3.10 files that break the format are passed over too when they are
+// among others (a DICOMDIR, a report), and counted in notes->unreadable with
+// the first one's message; a file given alone (`only`) is read or refused. A
+// broken file whose SeriesInstanceUID was read before the break (a slice cut
+// short in its pixel data) is recorded by series in notes->broken: reading
+// that series is then an error, not a volume without the slice.
+std::vector<std::string> scan_files(const std::vector<std::string>& files, const std::string& only, ScanNotes* notes) {
+  std::vector<std::string> out;
+  for (const std::string& f : files) {
+    DicomFile d;
+    try {
+      if (!load(f, &d)) continue;
+    } catch (const Error& e) {
+      if (!only.empty() && same_file(f, only)) throw;
+      if (d.text.count(kSeriesUid)) {
+        notes->broken.emplace(d.text[kSeriesUid], e.what());
+      } else if (notes->unreadable++ == 0) {
+        notes->first_problem = e.what();
+      }
+      continue;
+    }
+    if (!d.us.count(kRows) || !d.has_pixels) continue;
+    std::vector<uint8_t>().swap(d.bytes);
+    notes->headers[f] = std::move(d);
+    out.push_back(f);
+  }
+  return out;
+}
+
 std::vector<DicomSeries> find_series(const std::string& path, ScanNotes* notes);
 
 }  // namespace
 
 bool is_dicom_input(const std::string& path) {
   if (is_directory(path)) return true;
-  const size_t dot_at = path.find_last_of('.');
-  if (dot_at != std::string::npos && path.find('/', dot_at) == std::string::npos) {
-    std::string ext = path.substr(dot_at + 1);
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (ext == "dcm" || ext == "dicom" || ext == "ima") return true;
-  }
+  const std::string ext = detail::lower_extension(path);
+  if (ext == ".dcm" || ext == ".dicom" || ext == ".ima") return true;
   std::ifstream in(path, std::ios::binary);
   char head[132];
   return in.read(head, sizeof head) && std::memcmp(head + 128, "DICM", 4) == 0;
@@ -492,15 +479,17 @@ std::vector<DicomSeries> find_series(const std::string& path, ScanNotes* notes) 
   std::map<std::string, DicomSeries> by_uid;
   std::string only_uid;
   bool found_only = false;
-  for (const Scanned& sc : scan_files(files, only, &notes->unreadable, &notes->first_problem, &notes->broken)) {
-    DicomSeries& s = by_uid[sc.uid];
+  for (const std::string& f : scan_files(files, only, notes)) {
+    DicomFile& d = notes->headers.at(f);
+    const std::string& uid = d.text[kSeriesUid];
+    DicomSeries& s = by_uid[uid];
     if (s.files.empty()) {
-      s.uid = sc.uid;
-      s.description = sc.description;
-      s.modality = sc.modality;
+      s.uid = uid;
+      s.description = d.text[kSeriesDescription];
+      s.modality = d.text[kModality];
     }
-    s.files.push_back(sc.file);
-    if (!only.empty() && !found_only && same_file(sc.file, only)) found_only = true, only_uid = sc.uid;
+    s.files.push_back(f);
+    if (!only.empty() && !found_only && same_file(f, only)) found_only = true, only_uid = uid;
   }
   std::vector<DicomSeries> out;
   if (!only.empty()) {
@@ -543,34 +532,32 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
               (s.modality.empty() ? "" : ", " + s.modality) + (s.description.empty() ? "" : ", " + s.description) + ")";
     fail(path, "holds " + std::to_string(all.size()) + " series; choose one with --series UID:" + list);
   }
-  const std::string where = path;
-  if (notes->broken.count(series->uid)) fail(where, "a file of the series is broken: " + notes->broken[series->uid]);
-  if (series->files.size() > limits::kMaxDim)
-    fail(where, "the series has " + std::to_string(series->files.size()) + " slices, more than 32768 (spec §9)");
+  if (notes->broken.count(series->uid)) fail(path, "a file of the series is broken: " + notes->broken[series->uid]);
 
-  // Attributes of every file, and of every frame of a multi-frame file.
+  // Attributes of every file (their headers from the scan), and of every
+  // frame of a multi-frame file.
+  const auto text = [](const Node* n, uint32_t t) {
+    if (!n) return std::string();
+    const auto it = n->text.find(t);
+    return it == n->text.end() ? std::string() : it->second;
+  };
   std::vector<SliceInfo> slices;
   for (const std::string& f : series->files) {
-    DicomFile d;
-    std::string unsupported;
-    load(f, &d, &unsupported);
-    const auto text = [](const Node* n, uint32_t t) {
-      const auto it = n ? n->text.find(t) : std::map<uint32_t, std::string>::const_iterator();
-      return n && it != n->text.end() ? it->second : std::string();
-    };
+    const DicomFile& d = notes->headers.at(f);
+    const auto us = [&](uint32_t t) { return d.us.count(t) ? int(d.us.at(t)) : -1; };
     const auto need_us = [&](uint32_t t, const char* name) {
-      if (!d.us.count(t)) fail(f, std::string("has no ") + name);
-      return d.us[t];
+      if (us(t) < 0) fail(f, std::string("has no ") + name);
+      return uint32_t(us(t));
     };
     SliceInfo c;  // what all frames of the file share
     c.file = f;
     c.rows = need_us(kRows, "Rows (0028,0010)");
     c.columns = need_us(kColumns, "Columns (0028,0011)");
     c.bits_allocated = int(need_us(kBitsAllocated, "BitsAllocated (0028,0100)"));
-    c.bits_stored = d.us.count(kBitsStored) ? int(d.us[kBitsStored]) : c.bits_allocated;
+    c.bits_stored = us(kBitsStored) >= 0 ? us(kBitsStored) : c.bits_allocated;
     c.representation = int(need_us(kPixelRepresentation, "PixelRepresentation (0028,0103)"));
-    if (d.us.count(kSamplesPerPixel) && d.us[kSamplesPerPixel] != 1)
-      fail(f, "SamplesPerPixel (0028,0002) is " + std::to_string(d.us[kSamplesPerPixel]) +
+    if (us(kSamplesPerPixel) >= 0 && us(kSamplesPerPixel) != 1)
+      fail(f, "SamplesPerPixel (0028,0002) is " + std::to_string(us(kSamplesPerPixel)) +
                   ": colour images are not volumes of one value per voxel");
     const std::string photometric = trim(text(&d, kPhotometric));
     if (!photometric.empty() && photometric != "MONOCHROME1" && photometric != "MONOCHROME2")
@@ -586,8 +573,8 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
         c.columns > limits::kMaxDim || uint64_t(c.rows) * c.columns > limits::kMaxSliceSize)
       fail(f, "Rows x Columns " + std::to_string(c.rows) + " x " + std::to_string(c.columns) +
                   " is outside 2..32768 each and 2^25 in all (spec §9)");
-    if (!unsupported.empty())
-      fail(f, "TransferSyntaxUID (0002,0010) is " + unsupported +
+    if (!d.unsupported_ts.empty())
+      fail(f, "TransferSyntaxUID (0002,0010) is " + d.unsupported_ts +
                   ", a compressed or deflated transfer syntax; only uncompressed files are read (decompress the "
                   "series first, e.g. with gdcmconv --raw IN OUT or dcmdjpeg IN OUT)");
     uint32_t frames = 1;
@@ -666,7 +653,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
   if (slices.size() < limits::kMinDim)
     fail(slices[0].label, "the series has one image; a volume needs at least 2 slices");
   if (slices.size() > limits::kMaxDim)
-    fail(where, "the series has " + std::to_string(slices.size()) + " slices, more than 32768 (spec §9)");
+    fail(path, "the series has " + std::to_string(slices.size()) + " slices, more than 32768 (spec §9)");
 
   // One orientation, pixel grid and pixel format for all.
   const SliceInfo& first = slices[0];
@@ -732,13 +719,12 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
   for (const SliceInfo& s : slices)
     one_rescale = one_rescale && s.slope == first.slope && s.intercept == first.intercept;
 
-  DicomFile multi;  // a multi-frame file: read once
+  const bool one_file = series->files.size() == 1;  // a multi-frame file: read once
+  DicomFile multi;
   for (size_t k = 0; k < nz; ++k) {
     const SliceInfo& s = slices[k];
     DicomFile one;
-    std::string unsupported;
-    const bool one_file = series->files.size() == 1;  // a multi-frame file
-    if (!one_file || k == 0) load(s.file, one_file ? &multi : &one, &unsupported);
+    if (!one_file || k == 0) load(s.file, one_file ? &multi : &one);
     const DicomFile& d = one_file ? multi : one;
     const uint64_t at = uint64_t(s.frame) * slice_bytes;
     if (d.encapsulated || d.pixel_length < at + slice_bytes)
