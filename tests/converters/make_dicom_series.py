@@ -34,6 +34,45 @@ def floats(text, n):
     return v
 
 
+SYNTAX = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian, "big": ExplicitVRBigEndian}
+
+
+def new_file(a, name, sop_class, sop_uid, transfer_syntax, uids, modality):
+    """A PS3.10 file of one SOP instance of the series; uids = (series, study, frame of reference)."""
+    meta = FileMetaDataset()
+    meta.MediaStorageSOPClassUID = sop_class
+    meta.MediaStorageSOPInstanceUID = sop_uid
+    meta.TransferSyntaxUID = transfer_syntax
+    ds = FileDataset(name, {}, file_meta=meta, preamble=b"\0" * 128)
+    ds.is_little_endian = a.syntax != "big"
+    ds.is_implicit_VR = a.syntax == "implicit"
+    ds.SOPClassUID = sop_class
+    ds.SOPInstanceUID = sop_uid
+    ds.SeriesInstanceUID, ds.StudyInstanceUID, ds.FrameOfReferenceUID = uids
+    ds.Modality = modality
+    ds.SeriesDescription = a.description
+    return ds
+
+
+def set_image_pixel(ds, nx, ny, dtype, stored):
+    """The Image Pixel module of a monochrome image of nx x ny `dtype` samples."""
+    bits = dtype.itemsize * 8
+    ds.Rows = ny
+    ds.Columns = nx
+    ds.SamplesPerPixel = 1
+    ds.PhotometricInterpretation = "MONOCHROME2"
+    ds.BitsAllocated = bits
+    ds.BitsStored = stored
+    ds.HighBit = stored - 1
+    ds.PixelRepresentation = 1 if dtype.kind == "i" else 0
+
+
+def set_native_pixels(ds, a, pixels, dtype):
+    """Uncompressed PixelData in the byte order of the transfer syntax."""
+    ds.PixelData = pixels.astype(dtype.newbyteorder(">" if a.syntax == "big" else "<")).tobytes()
+    ds["PixelData"].VR = "OB" if dtype.itemsize == 1 else "OW"
+
+
 def ds_text(v):
     # DS values are at most 16 characters.
     s = "%.10g" % v
@@ -82,37 +121,22 @@ def main():
     series_uid = a.uid or generate_uid()
     study_uid = series_uid + ".1" if a.uid else generate_uid()
     frame_uid = series_uid + ".2" if a.uid else generate_uid()
+    uids = (series_uid, study_uid, frame_uid)
     bits = dtype.itemsize * 8
     stored = a.bits_stored or bits
-    signed = dtype.kind == "i"
     os.makedirs(a.out, exist_ok=True)
     if a.multiframe:
-        return write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, series_uid, study_uid, frame_uid)
+        return write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, uids)
     rng = random.Random(1234)
     order = list(range(nz))
     rng.shuffle(order)  # file names in another order than the slices
     for k in range(nz):
         if k == a.drop:
             continue
-        meta = FileMetaDataset()
-        meta.MediaStorageSOPClassUID = CT_IMAGE
         sop_uid = "%s.3.%d" % (series_uid, k) if a.uid else generate_uid()
-        meta.MediaStorageSOPInstanceUID = sop_uid
-        meta.TransferSyntaxUID = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian,
-                                  "big": ExplicitVRBigEndian}[a.syntax]
-        if a.compressed:
-            meta.TransferSyntaxUID = JPEG_LS_LOSSLESS
         name = os.path.join(a.out, "IM%05d" % order[k])
-        ds = FileDataset(name, {}, file_meta=meta, preamble=b"\0" * 128)
-        ds.is_little_endian = a.syntax != "big"
-        ds.is_implicit_VR = a.syntax == "implicit"
-        ds.SOPClassUID = CT_IMAGE
-        ds.SOPInstanceUID = sop_uid
-        ds.StudyInstanceUID = study_uid
-        ds.SeriesInstanceUID = series_uid
-        ds.FrameOfReferenceUID = frame_uid
-        ds.Modality = a.modality
-        ds.SeriesDescription = a.description
+        ds = new_file(a, name, CT_IMAGE, sop_uid, JPEG_LS_LOSSLESS if a.compressed else SYNTAX[a.syntax], uids,
+                      a.modality)
         ds.InstanceNumber = order[k] + 1  # not the slice order either
         # A sequence before the image attributes, as scanners write them.
         item = Dataset()
@@ -127,14 +151,7 @@ def main():
         ds.ImageOrientationPatient = [ds_text(x) for x in iop]
         ds.PixelSpacing = [ds_text(dr), ds_text(dc)]
         ds.SliceThickness = ds_text(abs(dz))
-        ds.Rows = ny
-        ds.Columns = nx
-        ds.SamplesPerPixel = 1
-        ds.PhotometricInterpretation = "MONOCHROME2"
-        ds.BitsAllocated = bits
-        ds.BitsStored = stored
-        ds.HighBit = stored - 1
-        ds.PixelRepresentation = 1 if signed else 0
+        set_image_pixel(ds, nx, ny, dtype, stored)
         if a.slope is not None:
             ds.RescaleSlope = ds_text(a.slope * (1 + k if a.per_slice_slope else 1))
         if a.intercept is not None:
@@ -153,47 +170,22 @@ def main():
             ds["PixelData"].is_undefined_length = True
             ds["PixelData"].VR = "OB"
         else:
-            raw = pixels.astype(dtype.newbyteorder(">" if a.syntax == "big" else "<")).tobytes()
-            ds.PixelData = raw
-            ds["PixelData"].VR = "OB" if bits == 8 else "OW"
+            set_native_pixels(ds, a, pixels, dtype)
         ds.save_as(name, write_like_original=False)
     return 0
 
 
-def write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, series_uid, study_uid, frame_uid):
+def write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, uids):
     """PS3.3 C.7.6.16: one Enhanced MR Image file; per frame a PlanePositionSequence,
     shared PixelMeasures, PlaneOrientation and PixelValueTransformation."""
     enhanced_mr = "1.2.840.10008.5.1.4.1.1.4.1"
     nz, ny, nx = vol.shape
     order = list(range(nz))
     random.Random(99).shuffle(order)  # frame f holds slice order[f]
-    meta = FileMetaDataset()
-    meta.MediaStorageSOPClassUID = enhanced_mr
-    sop_uid = series_uid + ".3" if a.uid else generate_uid()
-    meta.MediaStorageSOPInstanceUID = sop_uid
-    meta.TransferSyntaxUID = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian,
-                              "big": ExplicitVRBigEndian}[a.syntax]
-    name = os.path.join(a.out, "ENHANCED")
-    ds = FileDataset(name, {}, file_meta=meta, preamble=b"\0" * 128)
-    ds.is_little_endian = a.syntax != "big"
-    ds.is_implicit_VR = a.syntax == "implicit"
-    ds.SOPClassUID = enhanced_mr
-    ds.SOPInstanceUID = sop_uid
-    ds.StudyInstanceUID = study_uid
-    ds.SeriesInstanceUID = series_uid
-    ds.FrameOfReferenceUID = frame_uid
-    ds.Modality = "MR"
-    ds.SeriesDescription = a.description
+    sop_uid = uids[0] + ".3" if a.uid else generate_uid()
+    ds = new_file(a, os.path.join(a.out, "ENHANCED"), enhanced_mr, sop_uid, SYNTAX[a.syntax], uids, "MR")
     ds.NumberOfFrames = nz
-    ds.Rows = ny
-    ds.Columns = nx
-    ds.SamplesPerPixel = 1
-    ds.PhotometricInterpretation = "MONOCHROME2"
-    bits = dtype.itemsize * 8
-    ds.BitsAllocated = bits
-    ds.BitsStored = bits
-    ds.HighBit = bits - 1
-    ds.PixelRepresentation = 1 if dtype.kind == "i" else 0
+    set_image_pixel(ds, nx, ny, dtype, dtype.itemsize * 8)
     measures = Dataset()
     measures.PixelSpacing = [ds_text(dr), ds_text(dc)]
     measures.SliceThickness = ds_text(abs(dz))
@@ -220,10 +212,8 @@ def write_multiframe(a, vol, dtype, iop, origin, step, dr, dc, dz, series_uid, s
         item.FrameContentSequence = [content]
         per.append(item)
     ds.PerFrameFunctionalGroupsSequence = per
-    frames = np.stack([vol[order[f]] for f in range(nz)])
-    ds.PixelData = frames.astype(dtype.newbyteorder(">" if a.syntax == "big" else "<")).tobytes()
-    ds["PixelData"].VR = "OB" if bits == 8 else "OW"
-    ds.save_as(name, write_like_original=False)
+    set_native_pixels(ds, a, np.stack([vol[order[f]] for f in range(nz)]), dtype)
+    ds.save_as(ds.filename, write_like_original=False)
     return 0
 
 
