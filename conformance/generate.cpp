@@ -273,7 +273,7 @@ Surface pack(const Grid& g, const detail::CodeList& l, double iso, int m, bool o
   s.edge_count = uint32_t(l.tcodes.size());
   Bytes raw[3];
   raw[0] = detail::octree_encode(g.dims, l.points, nullptr);
-  raw[1] = l.symbols;
+  raw[1].assign(l.symbols.begin(), l.symbols.end());
   for (uint16_t q : l.tcodes) {
     raw[2].push_back(uint8_t(q));
     if (m > 8) raw[2].push_back(uint8_t(q >> 8));

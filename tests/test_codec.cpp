@@ -278,7 +278,7 @@ void expect_code_list_of_the_grid(const Volume& v, double c, int m, bool close) 
     EXPECT_EQ(got.symbols[n], want[n].sym) << "point " << n;
     wq.insert(wq.end(), want[n].q.begin(), want[n].q.end());
   }
-  EXPECT_EQ(got.tcodes, wq);
+  EXPECT_EQ(std::vector<uint16_t>(got.tcodes.begin(), got.tcodes.end()), wq);
 }
 
 TEST(Codec, CodeListIsTheClassifiedGrid) {
@@ -396,6 +396,28 @@ TEST(Codec, RealSurfacesAreClosedManifoldOrientedWithOneVertexPerEdge) {
     ++tested;
   }
   if (tested == 0) GTEST_SKIP() << "no real volume present (mricron-data, ../shared/data)";
+}
+
+// The decoder's large buffers (util/huge_pages.h): whole 2 MiB pages at a
+// 2 MiB boundary from 1 MiB on (Linux without AddressSanitizer), ordinary
+// blocks below; growing keeps the elements.
+TEST(Codec, LargeDecoderBuffersAreWholeHugePages) {
+  detail::HugeVector<uint32_t> small(1000);
+  for (uint32_t n = 0; n < small.size(); ++n) small[n] = n;
+  detail::HugeVector<uint32_t> v;
+  for (uint32_t n = 0; n < 3u << 20; ++n) v.push_back(n * 7u);  // 12 MiB, grown through every size
+  for (uint32_t n = 0; n < v.size(); n += 4099) ASSERT_EQ(v[n], n * 7u);
+  ASSERT_EQ(v.back(), ((3u << 20) - 1) * 7u);
+  EXPECT_EQ(small[999], 999u);
+  if (!ISC_HUGE_ALLOC) GTEST_SKIP() << "huge-page blocks are off in this build (not Linux, or AddressSanitizer)";
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % detail::kHugePage, 0u);
+  detail::HugeVector<uint8_t> just(detail::kHugeAllocMin);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(just.data()) % detail::kHugePage, 0u);
+  just[just.size() - 1] = 1;  // the block is at least the size asked for
+  // A block just over one huge page: two, aligned.
+  detail::HugeVector<uint8_t> odd(detail::kHugePage + 1);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(odd.data()) % detail::kHugePage, 0u);
+  odd.back() = 2;
 }
 }  // namespace
 }  // namespace isc

@@ -10,13 +10,18 @@
 #include <vector>
 
 #include "isc/isc.h"
+#include "util/huge_pages.h"
 
 namespace isc::detail {
 
+// In huge pages when large (util/huge_pages.h): a decoder writes them once and
+// reads them back in the polygonization.
+using Points = HugeVector<std::array<uint32_t, 3>>;
+
 struct CodeList {
-  std::vector<std::array<uint32_t, 3>> points;  // (i, j, k), octree order
-  std::vector<uint8_t> symbols;                 // 1..7: bit0 x, bit1 y, bit2 z crossed
-  std::vector<uint16_t> tcodes;                 // q per crossed edge, point order then x, y, z
+  Points points;  // (i, j, k), octree order
+  HugeVector<uint8_t> symbols;                 // 1..7: bit0 x, bit1 y, bit2 z crossed
+  HugeVector<uint16_t> tcodes;                 // q per crossed edge, point order then x, y, z
 };
 
 // §10.1: octree preorder is Morton order, x in the lowest bit (16 bits per axis).
@@ -32,9 +37,9 @@ int octree_depth(const std::array<uint32_t, 3>& dims);
 
 // §10.1: octree bits of a code list already sorted in octree order.
 std::vector<uint8_t> octree_encode(const std::array<uint32_t, 3>& dims,
-                                   const std::vector<std::array<uint32_t, 3>>& points, uint64_t* bit_count);
+                                   const Points& points, uint64_t* bit_count);
 // §10.1: points of the octree stream; `name` for messages. Throws on every rule.
-std::vector<std::array<uint32_t, 3>> octree_decode(const std::array<uint32_t, 3>& dims, const std::vector<uint8_t>& bits,
+Points octree_decode(const std::array<uint32_t, 3>& dims, const std::vector<uint8_t>& bits,
                                                    uint32_t point_count, const std::string& name);
 
 // §6.1 codec 1.

@@ -206,7 +206,7 @@ class Walker {
     uint8_t sym;
     uint8_t unused;
   };
-  std::vector<Rec> rec{Rec{{-1, -1, -1}, {0, 0, 0}, 0, 0}};
+  HugeVector<Rec> rec{Rec{{-1, -1, -1}, {0, 0, 0}, 0, 0}};
   uint64_t octree_bits = 0;  // bits the §10.1 stream of this list has
   uint64_t edges() const { return edges_; }  // decoder: edges the symbols name
 

@@ -19,7 +19,7 @@ CodeList decode_code_list(const Grid& grid, const Surface& s, const std::string&
   CodeList list;
   list.points = octree_decode(grid.dims, raw[0], s.point_count, name);
   // §10.2 symbols
-  list.symbols = std::move(raw[1]);
+  list.symbols.assign(raw[1].begin(), raw[1].end());
   uint64_t edges = 0;
   for (size_t p = 0; p < list.symbols.size(); ++p) {
     uint8_t sym = list.symbols[p];

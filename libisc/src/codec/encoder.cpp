@@ -244,7 +244,7 @@ Surface pack_surface(const Grid& grid, const CodeList& list, double c, int tbits
     uint64_t bits = 0;
     std::vector<uint8_t> raw[3];
     raw[0] = octree_encode(grid.dims, list.points, &bits);
-    raw[1] = list.symbols;
+    raw[1].assign(list.symbols.begin(), list.symbols.end());
     raw[2].reserve(s.raw_size[2]);
     for (uint16_t q : list.tcodes) {
       raw[2].push_back(uint8_t(q));

@@ -39,7 +39,7 @@ int in_grid_children(const std::array<uint32_t, 3>& dims, const std::array<uint3
 
 struct Encoder {
   const std::array<uint32_t, 3>& dims;
-  const std::vector<std::array<uint32_t, 3>>& pts;
+  const Points& pts;
   int d;
   BitWriter w;
 
@@ -75,7 +75,7 @@ struct Decoder {
   const std::string& name;
   int d;
   uint64_t pos = 0;
-  std::vector<std::array<uint32_t, 3>> out;
+  Points out;
 
   bool get() {
     if (pos >= uint64_t(bits.size()) * 8)
@@ -108,7 +108,7 @@ struct Decoder {
 }  // namespace
 
 std::vector<uint8_t> octree_encode(const std::array<uint32_t, 3>& dims,
-                                   const std::vector<std::array<uint32_t, 3>>& points, uint64_t* bit_count) {
+                                   const Points& points, uint64_t* bit_count) {
   Encoder e{dims, points, octree_depth(dims), {}};
   if (!points.empty()) e.node(0, {0, 0, 0}, 0, points.size());
   if (bit_count) *bit_count = e.w.n;
@@ -117,7 +117,7 @@ std::vector<uint8_t> octree_encode(const std::array<uint32_t, 3>& dims,
   return std::move(e.w.bytes);
 }
 
-std::vector<std::array<uint32_t, 3>> octree_decode(const std::array<uint32_t, 3>& dims, const std::vector<uint8_t>& bits,
+Points octree_decode(const std::array<uint32_t, 3>& dims, const std::vector<uint8_t>& bits,
                                                    uint32_t point_count, const std::string& name) {
   Decoder dec{dims, bits, point_count, name, octree_depth(dims), 0, {}};
   if (point_count == 0) return {};

@@ -261,7 +261,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
     uint32_t j() const { return uint32_t(bits >> 46) & 0x7FFFu; }
   };
   static_assert(limits::kMaxEdges <= (uint64_t(1) << 28) && limits::kMaxDim <= (uint32_t(1) << 15), "Bucketed packs v, i and j");
-  std::vector<Bucketed> bucket;
+  HugeVector<Bucketed> bucket;
   resize_huge(bucket, P);
   {
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);

@@ -71,7 +71,7 @@ class Sweep {
   RangeDecoder* dec = nullptr;
   const VoxelValueFn* value = nullptr;
   bool eligible = true;      // encoder: every end value is an integer below 2^16 from c
-  std::vector<uint16_t> q;   // per crossed edge, vertex order
+  HugeVector<uint16_t> q;    // per crossed edge, vertex order
 
   void run() {
     const size_t P = list_.points.size();

@@ -1,28 +1,57 @@
-// Large decoder buffers: ask Linux for transparent huge pages before they are
-// first touched. A decode writes tens of megabytes it has just allocated, and
-// with 4 KiB pages a fifth of its time went to page faults (ch2 skin, codec 1).
-// Only a hint: where the kernel or the platform does not take it, nothing
-// changes. Where transparent huge pages are "always", it is what happens anyway.
+// Large decoder buffers in transparent huge pages (2 MiB). A decode writes
+// tens of megabytes it has just allocated and reads some of them back at
+// scattered places (the neighbours of a point, §6.4.5). With 4 KiB pages the
+// first touch of each page is a page fault and the scattered reads miss the
+// TLB: on the 2-core VM of our CI a 4 KiB fault costs about 11 us, and a ch2
+// skin decode took 84-96 ms in 4 KiB pages against 60-62 ms in huge pages.
+//
+// glibc places a large block at a page boundary plus its header, not at a
+// 2 MiB boundary, and returns it to the system when it is freed, so a hint on
+// a std::vector's storage covers only the whole huge pages inside it and the
+// next decode starts again in fresh small pages. HugeAllocator therefore maps
+// blocks of 1 MiB and more itself, 2 MiB-aligned and rounded up to whole huge
+// pages, and asks for huge pages before the first touch. Only a hint: where
+// the kernel or the platform does not take it (transparent huge pages
+// "never", or not Linux) the memory is ordinary memory.
 #ifndef ISC_UTIL_HUGE_PAGES_H
 #define ISC_UTIL_HUGE_PAGES_H
 
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
 
+// Under AddressSanitizer every block comes from operator new, so that its
+// redzones guard these buffers too.
+#if defined(__SANITIZE_ADDRESS__)
+#define ISC_HUGE_ALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ISC_HUGE_ALLOC 0
+#endif
+#endif
+#if !defined(ISC_HUGE_ALLOC) && defined(__linux__) && defined(MADV_HUGEPAGE)
+#define ISC_HUGE_ALLOC 1
+#endif
+#ifndef ISC_HUGE_ALLOC
+#define ISC_HUGE_ALLOC 0
+#endif
+
 namespace isc::detail {
+
+inline constexpr size_t kHugePage = size_t(1) << 21;
+inline constexpr size_t kHugeAllocMin = size_t(1) << 20;  // smaller blocks come from operator new
 
 // The 2 MiB pages inside [p, p + bytes), when there are any.
 inline void advise_huge_pages(const void* p, size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr uintptr_t kHuge = uintptr_t(1) << 21;
-  if (bytes < 2 * kHuge) return;
-  const uintptr_t lo = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const uintptr_t hi = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (bytes < 2 * kHugePage) return;
+  const uintptr_t lo = (reinterpret_cast<uintptr_t>(p) + kHugePage - 1) & ~uintptr_t(kHugePage - 1);
+  const uintptr_t hi = (reinterpret_cast<uintptr_t>(p) + bytes) & ~uintptr_t(kHugePage - 1);
   if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
 #else
   (void)p;
@@ -30,16 +59,74 @@ inline void advise_huge_pages(const void* p, size_t bytes) {
 #endif
 }
 
-// v.reserve(n) with the hint, before any element is written.
+// A block of `bytes`; from kHugeAllocMin on (Linux, no AddressSanitizer)
+// 2 MiB-aligned, whole huge pages, advised. Throws std::bad_alloc.
+inline void* huge_alloc(size_t bytes) {
+#if ISC_HUGE_ALLOC
+  if (bytes >= kHugeAllocMin) {
+    if (bytes > SIZE_MAX - 2 * kHugePage) throw std::bad_alloc();
+    const size_t len = (bytes + kHugePage - 1) & ~(kHugePage - 1);
+    // Map one huge page more than needed and cut the unaligned ends off.
+    void* m = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (m == MAP_FAILED) throw std::bad_alloc();
+    const uintptr_t base = reinterpret_cast<uintptr_t>(m);
+    const uintptr_t start = (base + kHugePage - 1) & ~uintptr_t(kHugePage - 1);
+    if (start > base) (void)munmap(m, start - base);
+    const uintptr_t tail = start + len, end = base + len + kHugePage;
+    if (end > tail) (void)munmap(reinterpret_cast<void*>(tail), end - tail);
+    (void)madvise(reinterpret_cast<void*>(start), len, MADV_HUGEPAGE);
+    return reinterpret_cast<void*>(start);
+  }
+#endif
+  return ::operator new(bytes);
+}
+
+inline void huge_free(void* p, size_t bytes) noexcept {
+#if ISC_HUGE_ALLOC
+  if (bytes >= kHugeAllocMin) {
+    (void)munmap(p, (bytes + kHugePage - 1) & ~(kHugePage - 1));
+    return;
+  }
+#endif
+  ::operator delete(p);
+}
+
+// std::allocator's interface over huge_alloc / huge_free.
 template <class T>
-void reserve_huge(std::vector<T>& v, size_t n) {
+struct HugeAllocator {
+  using value_type = T;
+  HugeAllocator() noexcept = default;
+  template <class U>
+  HugeAllocator(const HugeAllocator<U>&) noexcept {}
+  T* allocate(size_t n) {
+    if (n > SIZE_MAX / sizeof(T)) throw std::bad_alloc();
+    return static_cast<T*>(huge_alloc(n * sizeof(T)));
+  }
+  void deallocate(T* p, size_t n) noexcept { huge_free(p, n * sizeof(T)); }
+  template <class U>
+  bool operator==(const HugeAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const HugeAllocator<U>&) const noexcept {
+    return false;
+  }
+};
+
+template <class T>
+using HugeVector = std::vector<T, HugeAllocator<T>>;
+
+// v.reserve(n) with the hint, before any element is written (for vectors
+// whose type is fixed by the public API, such as Mesh's).
+template <class T, class A>
+void reserve_huge(std::vector<T, A>& v, size_t n) {
   v.reserve(n);
   advise_huge_pages(v.data(), v.capacity() * sizeof(T));
 }
 
 // v.resize(n) of an empty vector, with the hint before the elements are written.
-template <class T>
-void resize_huge(std::vector<T>& v, size_t n) {
+template <class T, class A>
+void resize_huge(std::vector<T, A>& v, size_t n) {
   reserve_huge(v, n);
   v.resize(n);
 }
