@@ -298,6 +298,36 @@ TEST(Context, ModelStaysInRange) {
   EXPECT_EQ(a.p, (uint32_t(a.f) + a.s) >> 1);
 }
 
+// §6.4.1 as the spec writes it, against the branch-free update of the coder:
+// every estimate 1..65535 (as f, with s running the other way) at every
+// count n and after either bit.
+TEST(Context, ModelUpdateIsThePseudocodeForEveryState) {
+  for (int n = 0; n <= detail::kSlowLimit; ++n)
+    for (uint32_t f = 1; f <= 65535; ++f)
+      for (int b = 0; b < 2; ++b) {
+        const uint32_t s = 65536 - f;
+        detail::BitModel m;
+        m.f = uint16_t(f);
+        m.s = uint16_t(s);
+        m.p = uint16_t((f + s) >> 1);
+        m.n = uint8_t(n);
+        detail::update_model(m, b);
+        const uint32_t wf = 65536 / uint32_t(std::min(n, 4) + 2), ws = 65536 / uint32_t(n + 2);
+        uint32_t ef = f, es = s;
+        if (b == 1) {
+          ef = ef - ((ef * wf) >> 16);
+          es = es - ((es * ws) >> 16);
+        } else {
+          ef = ef + (((65536 - ef) * wf) >> 16);
+          es = es + (((65536 - es) * ws) >> 16);
+        }
+        ASSERT_EQ(m.f, ef) << "n " << n << " f " << f << " bit " << b;
+        ASSERT_EQ(m.s, es) << "n " << n << " s " << s << " bit " << b;
+        ASSERT_EQ(m.p, (ef + es) >> 1) << "n " << n << " f " << f << " bit " << b;
+        ASSERT_EQ(m.n, std::min(n + 1, 128)) << "n " << n;
+      }
+}
+
 class ContextErrors : public ::testing::Test {
  protected:
   void SetUp() override {

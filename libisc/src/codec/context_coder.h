@@ -30,31 +30,36 @@ struct BitModel {
 
 struct RateTable {
   uint32_t fast[kSlowLimit + 1], slow[kSlowLimit + 1];
-  constexpr RateTable() : fast(), slow() {
+  uint8_t next[kSlowLimit + 1];  // n + 1, up to kSlowLimit
+  constexpr RateTable() : fast(), slow(), next() {
     for (int n = 0; n <= kSlowLimit; ++n) {
       fast[n] = uint32_t(65536 / ((n < kFastLimit ? n : kFastLimit) + 2));
       slow[n] = uint32_t(65536 / (n + 2));
+      next[n] = uint8_t(n < kSlowLimit ? n + 1 : kSlowLimit);
     }
   }
 };
 inline constexpr RateTable kRates{};
 
 [[gnu::always_inline]] inline void update_model(BitModel& m, int bit) {
-  const uint32_t wf = kRates.fast[m.n], ws = kRates.slow[m.n];
+  const unsigned n = m.n;
+  const uint32_t wf = kRates.fast[n], ws = kRates.slow[n];
   const uint32_t f = m.f, s = m.s;
   // §6.4.1 without a branch on the bit (decoded bits are hard to predict, and
   // a mispredicted branch costs more than the arithmetic): each estimate
   // moves towards its target, 0 after a 1 and 65536 after a 0, by
-  // floor(distance * w / 65536), the distance and the sign chosen by `mask`.
-  const uint32_t mask = 0u - uint32_t(bit);
-  const uint32_t df = (65536u - f) ^ (((65536u - f) ^ f) & mask);
-  const uint32_t ds = (65536u - s) ^ (((65536u - s) ^ s) & mask);
-  const uint32_t nf = f + ((((df * wf) >> 16) ^ mask) - mask);
-  const uint32_t ns = s + ((((ds * ws) >> 16) ^ mask) - mask);
+  // floor(distance * w / 65536). The distance is x after a 1 and
+  // 65536 - x = ~x + 65537 (mod 2^32) after a 0: x ^ zero + (zero & 65537),
+  // zero all ones after a 0; the step is negated after a 1 by `one`.
+  const uint32_t zero = uint32_t(bit) - 1u, one = ~zero, to65536 = zero & 65537u;
+  const uint32_t df = (f ^ zero) + to65536;
+  const uint32_t ds = (s ^ zero) + to65536;
+  const uint32_t nf = f + ((((df * wf) >> 16) ^ one) - one);
+  const uint32_t ns = s + ((((ds * ws) >> 16) ^ one) - one);
   m.f = uint16_t(nf);
   m.s = uint16_t(ns);
   m.p = uint16_t((nf + ns) >> 1);
-  m.n = uint8_t(m.n + (m.n < kSlowLimit));
+  m.n = kRates.next[n];
 }
 
 // §6.4.2 encoder: low is 33 bits (carry in bit 32), range 32 bits.

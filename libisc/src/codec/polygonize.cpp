@@ -56,6 +56,7 @@ struct CaseTable {
 struct Tables {
   CaseTable cases[256];
   std::vector<std::array<uint8_t, 3>> tris;
+  int max_tris = 0;  // most triangles of one cell
 };
 
 // Faces of the cell that contain local edge e, as a bit mask over f = 0..5.
@@ -185,9 +186,10 @@ const Tables& tables() {
         ct.offset[combo] = uint32_t(t.tris.size());
         build_cell(cfg, conn, &t.tris);
         ct.ntri[combo] = uint8_t(t.tris.size() - ct.offset[combo]);
+        t.max_tris = std::max(t.max_tris, int(ct.ntri[combo]));
       }
     }
-    for (int n = 0; n < 4; ++n) t.tris.push_back({0, 0, 0});  // spare: polygonize reads four triangles of every case
+    for (int n = 0; n < 2; ++n) t.tris.push_back({0, 0, 0});  // spare: polygonize reads two triangles of every case
   });
   return t;
 }
@@ -324,11 +326,14 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
   // Triangles go through a raw cursor into a buffer sized from the header's
   // count (§6: T <= 4E); vector::push_back costs three times as much here.
   auto& tris = res.mesh.triangles;
-  // Four triangles' room past the end: a cell always writes four (most have
-  // one to four) and moves the cursor by its count, without a loop.
-  if (!count_only) resize_huge(tris, size_t(expected_triangles) * 3 + 12);
+  // Two triangles' room past the end: a cell always writes two (most have one
+  // or two) and moves the cursor by its count.
+  if (!count_only) resize_huge(tris, size_t(expected_triangles) * 3 + 6);
   uint32_t* tri_out = tris.data();
   uint32_t* const tri_end = tris.data() + (count_only ? 0 : size_t(expected_triangles) * 3);
+  // Triangles beyond the header's count: counted, not written (the caller
+  // reports TriangleCount, §1.4 order).
+  uint64_t dropped = 0;
   const int tb = flip ? 2 : 1, tc = flip ? 1 : 2;
   const uint16_t* const qv = list.tcodes.data();
 
@@ -415,31 +420,40 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
         uint64_t all = a0 & a1 & b0 & b1 & c0 & c1 & d0 & d1;
         uint64_t active = any & ~all;
         if (w + 1 == Wc) active &= last_cell_mask;
+        // Room for 64 cells at their most triangles: no test per cell.
+        // Otherwise (near or past the header's count, or counting only) each
+        // cell is tested.
+        const bool room = !count_only && size_t(tri_end - tri_out) >= size_t(3 * 64 * tab.max_tris);
+        // Corner bits: grid points i and i + 1 of each row are bits bitpos
+        // and bitpos + 1 of its word, except for the word's last cell.
+        const int cfg63 = int((a0 >> 63) | (a1 >> 63) << 1 | (b0 >> 63) << 2 | (b1 >> 63) << 3 | (c0 >> 63) << 4 |
+                              (c1 >> 63) << 5 | (d0 >> 63) << 6 | (d1 >> 63) << 7);
         while (active) {
           const int bitpos = __builtin_ctzll(active);
           active &= active - 1;
           const uint32_t i = uint32_t(w * 64 + bitpos);
-          const int cfg = int((a0 >> bitpos) & 1) | int((a1 >> bitpos) & 1) << 1 | int((b0 >> bitpos) & 1) << 2 |
-                          int((b1 >> bitpos) & 1) << 3 | int((c0 >> bitpos) & 1) << 4 | int((c1 >> bitpos) & 1) << 5 |
-                          int((d0 >> bitpos) & 1) << 6 | int((d1 >> bitpos) & 1) << 7;
+          const int cfg = bitpos < 63 ? int((a0 >> bitpos) & 3) | int((b0 >> bitpos) & 3) << 2 |
+                                            int((c0 >> bitpos) & 3) << 4 | int((d0 >> bitpos) & 3) << 6
+                                      : cfg63;
           const CaseTable& ct = tab.cases[cfg];
           // The vertex of local edge e is at[e][i] (§11.1 numbering).
           int combo = 0;
           for (int a = 0; a < ct.namb; ++a)  // §11.2 asymptotic decider on q, tie -> connected
             if (qv[at[ct.e_in[a]][i]] >= qv[at[ct.e_out[a]][i]]) combo |= 1 << a;
           const int nt = ct.ntri[combo];
-          res.triangles += uint64_t(nt);
-          if (count_only) continue;
-          // More triangles than the header says: keep counting (and checking
-          // §10.4) without writing; the caller reports TriangleCount (§1.4 order).
-          if (tri_end - tri_out < 3 * nt) continue;
-          const auto* t = &tab.tris[ct.offset[combo]];  // the table has four spare triangles at its end
-          for (int n = 0; n < 4; ++n) {
+          if (!room) {
+            if (count_only || tri_end - tri_out < 3 * nt) {
+              dropped += uint64_t(nt);
+              continue;
+            }
+          }
+          const auto* t = &tab.tris[ct.offset[combo]];  // the table has two spare triangles at its end
+          for (int n = 0; n < 2; ++n) {
             tri_out[3 * n] = at[t[n][0]][i];
             tri_out[3 * n + 1] = at[t[n][tb]][i];
             tri_out[3 * n + 2] = at[t[n][tc]][i];
           }
-          for (int n = 4; n < nt; ++n) {
+          for (int n = 2; n < nt; ++n) {
             tri_out[3 * n] = at[t[n][0]][i];
             tri_out[3 * n + 1] = at[t[n][tb]][i];
             tri_out[3 * n + 2] = at[t[n][tc]][i];
@@ -449,6 +463,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
       }
     }
   }
+  res.triangles = uint64_t(tri_out - tris.data()) / 3 + dropped;
   if (!count_only) tris.resize(size_t(tri_out - tris.data()));  // drops the spare room
   return res;
 }
