@@ -87,6 +87,8 @@ inline void huge_free(void* p, size_t bytes) noexcept {
     (void)munmap(p, (bytes + kHugePage - 1) & ~(kHugePage - 1));
     return;
   }
+#else
+  (void)bytes;
 #endif
   ::operator delete(p);
 }
