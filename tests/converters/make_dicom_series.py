@@ -4,7 +4,7 @@ for the tests of libisc's DICOM reader (tests/converters/test_dicom.cpp).
 
   make_dicom_series.py RAW OUTDIR --dims X,Y,Z --dtype uint8|int8|uint16|int16|uint32|int32
       [--spacing DC,DR,DZ] [--orientation R1,R2,R3,C1,C2,C3] [--origin X,Y,Z]
-      [--step SX,SY,SZ] [--syntax explicit|implicit|big] [--slope S] [--intercept I]
+      [--step SX,SY,SZ] [--syntax explicit|implicit|big|rle] [--slope S] [--intercept I]
       [--per-slice-slope] [--bits-stored B] [--garbage-high-bits] [--drop K]
       [--duplicate K] [--uid UID] [--modality CT] [--description TEXT]
       [--compressed] [--reverse-names]
@@ -13,6 +13,8 @@ RAW holds X*Y*Z voxels, x fastest, little endian. Slice k (z = k) goes to a
 file whose name does not follow k (shuffled), at ImagePositionPatient origin +
 k * step, where step defaults to DZ times the normal row x column.
 PixelSpacing is DR\\DC (between rows, between columns), DICOM's order.
+--syntax rle compresses the pixels with pydicom's own RLE Lossless encoder
+(PS3.5 Annex G), the data set in explicit VR little endian.
 """
 import argparse
 import os
@@ -22,7 +24,7 @@ import sys
 import numpy as np
 import pydicom
 from pydicom.dataset import Dataset, FileDataset, FileMetaDataset
-from pydicom.uid import ExplicitVRLittleEndian, ImplicitVRLittleEndian, ExplicitVRBigEndian, generate_uid
+from pydicom.uid import ExplicitVRLittleEndian, ImplicitVRLittleEndian, ExplicitVRBigEndian, RLELossless, generate_uid
 
 CT_IMAGE = "1.2.840.10008.5.1.4.1.1.2"
 JPEG_LS_LOSSLESS = "1.2.840.10008.1.2.4.80"
@@ -34,7 +36,8 @@ def floats(text, n):
     return v
 
 
-SYNTAX = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian, "big": ExplicitVRBigEndian}
+SYNTAX = {"explicit": ExplicitVRLittleEndian, "implicit": ImplicitVRLittleEndian, "big": ExplicitVRBigEndian,
+          "rle": ExplicitVRLittleEndian}
 
 
 def new_file(a, name, sop_class, sop_uid, transfer_syntax, uids, modality):
@@ -68,9 +71,12 @@ def set_image_pixel(ds, nx, ny, dtype, stored):
 
 
 def set_native_pixels(ds, a, pixels, dtype):
-    """Uncompressed PixelData in the byte order of the transfer syntax."""
+    """Uncompressed PixelData in the byte order of the transfer syntax, or
+    with --syntax rle the same samples RLE Lossless compressed by pydicom."""
     ds.PixelData = pixels.astype(dtype.newbyteorder(">" if a.syntax == "big" else "<")).tobytes()
     ds["PixelData"].VR = "OB" if dtype.itemsize == 1 else "OW"
+    if a.syntax == "rle":
+        ds.compress(RLELossless, pixels.astype(dtype))
 
 
 def ds_text(v):
@@ -89,7 +95,7 @@ def main():
     ap.add_argument("--orientation", default="1,0,0,0,1,0")
     ap.add_argument("--origin", default="0,0,0")
     ap.add_argument("--step", default="")
-    ap.add_argument("--syntax", default="explicit", choices=["explicit", "implicit", "big"])
+    ap.add_argument("--syntax", default="explicit", choices=["explicit", "implicit", "big", "rle"])
     ap.add_argument("--slope", type=float, default=None)
     ap.add_argument("--intercept", type=float, default=None)
     ap.add_argument("--per-slice-slope", action="store_true")

@@ -7,11 +7,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -421,6 +423,162 @@ TEST(Dicom, EnhancedMultiFrameFileReadsLikeItsSeries) {
   }
   std::string e = error_of(d + "/short/ENHANCED");
   EXPECT_NE(e.find("PixelData (7FE0,0010)"), std::string::npos) << e;
+  sh("rm -rf '" + d + "'");
+}
+
+// A w x h crop (from column x0, row y0) of every slice of v.
+isc::Volume crop(const isc::Volume& v, uint32_t x0, uint32_t y0, uint32_t w, uint32_t h) {
+  isc::Volume c = v;
+  c.dims = {w, h, v.dims[2]};
+  const size_t size = isc::voxel_size(v.type);
+  c.data.assign(size_t(w) * h * v.dims[2] * size, 0);
+  for (uint32_t k = 0; k < v.dims[2]; ++k)
+    for (uint32_t j = 0; j < h; ++j)
+      std::memcpy(&c.data[((size_t(k) * h + j) * w) * size],
+                  &v.data[((size_t(k) * v.dims[1] + y0 + j) * v.dims[0] + x0) * size], size_t(w) * size);
+  return c;
+}
+
+std::vector<char> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void put_bytes(const std::string& path, const std::vector<char>& b) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(b.data(), std::streamsize(b.size()));
+}
+uint32_t le32(const std::vector<char>& b, size_t at) {
+  uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = v << 8 | uint8_t(b[at + size_t(i)]);
+  return v;
+}
+void put_le32(std::vector<char>* b, size_t at, uint32_t v) {
+  for (int i = 0; i < 4; ++i) (*b)[at + size_t(i)] = char(uint8_t(v >> (8 * i)));
+}
+// The offset of the first RLE fragment (its 64-byte header) of a file:
+// PixelData (7FE0,0010) OB or OW of undefined length, the Basic Offset Table
+// item, then the fragment item (PS3.5 A.4).
+size_t first_fragment(const std::vector<char>& b, size_t* length) {
+  const char tag[] = {'\xE0', '\x7F', '\x10', '\x00'};
+  const auto it = std::search(b.begin(), b.end(), tag, tag + sizeof tag);
+  if (it == b.end() || b.end() - it < 12 || le32(b, size_t(it - b.begin()) + 8) != 0xFFFFFFFFu) return 0;
+  const size_t table = size_t(it - b.begin()) + 12;
+  const size_t item = table + 8 + le32(b, table + 4);
+  *length = le32(b, item + 4);
+  return item + 8;
+}
+
+// RLE Lossless (PS3.5 Annex G), as pydicom's encoder and GDCM's write it: the
+// same voxels as the uncompressed series, single-frame and multi-frame, 8 and
+// 16 bits, with junk above BitsStored.
+TEST(Dicom, RleLosslessSeriesReadLikeTheirUncompressedSeries) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v8 = ch2_part(75, 5);
+  write_series(v8, d + "/u8", "");
+  write_series(v8, d + "/u8_rle", "--syntax rle");
+  const isc::Volume plain8 = isc::convert::read_dicom_series(d + "/u8");
+  const isc::Volume rle8 = isc::convert::read_dicom_series(d + "/u8_rle");
+  ASSERT_EQ(rle8.dims, plain8.dims);
+  EXPECT_TRUE(rle8.data == v8.data) << "8-bit RLE voxels differ from the volume written";
+  EXPECT_TRUE(rle8.data == plain8.data);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(rle8.affine.m[i][j], plain8.affine.m[i][j]);
+
+  const isc::Volume v16 = ch2_part(70, 4, isc::VoxelType::I16, 13, -1500);
+  const std::string opts16 = "--bits-stored 12 --garbage-high-bits --slope 2 --intercept -1024";
+  write_series(v16, d + "/i16", opts16);
+  write_series(v16, d + "/i16_rle", opts16 + " --syntax rle");
+  const isc::Volume plain16 = isc::convert::read_dicom_series(d + "/i16");
+  const isc::Volume rle16 = isc::convert::read_dicom_series(d + "/i16_rle");
+  EXPECT_TRUE(rle16.data == plain16.data) << "16-bit RLE voxels differ from the uncompressed series";
+  EXPECT_EQ(rle16.scale_slope, 2);
+  EXPECT_EQ(rle16.scale_inter, -1024);
+
+  write_series(v16, d + "/mf_rle", "--multiframe --syntax rle");
+  write_series(v16, d + "/mf", "--multiframe");
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/mf_rle").data == isc::convert::read_dicom_series(d + "/mf").data);
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/mf_rle").data == v16.data);
+
+  // GDCM's RLE encoder, file by file from the uncompressed series.
+  if (sh("command -v gdcmconv > /dev/null") == 0) {
+    ASSERT_EQ(sh("mkdir -p '" + d + "/gdcm' && for f in '" + d + "/i16'/*; do gdcmconv --rle \"$f\" '" + d +
+                 "/gdcm/'$(basename \"$f\") || exit 1; done"),
+              0);
+    EXPECT_TRUE(isc::convert::read_dicom_series(d + "/gdcm").data == plain16.data) << "GDCM's RLE";
+  } else {
+    std::printf("  gdcmconv (Debian libgdcm-tools) absent: GDCM's RLE not checked\n");
+  }
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, BrokenRleDataIsAnErrorNamingTheFileAndTheRule) {
+  REQUIRE_INPUTS();
+  const std::string d = tmpdir();
+  const isc::Volume v = crop(ch2_part(80, 2, isc::VoxelType::I16, 7, -300), 60, 70, 24, 20);
+  write_series(v, d + "/s", "--syntax rle");
+  const std::string victim = d + "/s/IM00001";
+  const std::vector<char> good = file_bytes(victim);
+  size_t length = 0;
+  const size_t frag = first_fragment(good, &length);
+  ASSERT_GT(frag, 0u);
+  ASSERT_EQ(le32(good, frag), 2u) << "two segments, the high and the low bytes";
+  ASSERT_EQ(le32(good, frag + 4), 64u);
+  const auto broken = [&](const std::function<void(std::vector<char>*)>& change) {
+    std::vector<char> b = good;
+    change(&b);
+    put_bytes(victim, b);
+    const std::string e = error_of(d + "/s");
+    put_bytes(victim, good);
+    return e;
+  };
+  std::string e = broken([&](std::vector<char>* b) { put_le32(b, frag, 1); });
+  EXPECT_NE(e.find(victim + ": the RLE fragment of frame 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("has 1 segments; BitsAllocated 16 with one sample per pixel needs 2 (PS3.5 G.2)"), std::string::npos) << e;
+  e = broken([&](std::vector<char>* b) { put_le32(b, frag + 8, uint32_t(length + 10)); });
+  EXPECT_NE(e.find("outside the fragment's"), std::string::npos) << e;
+  e = broken([&](std::vector<char>* b) { put_le32(b, frag + 8, uint32_t(length - 2)); });
+  EXPECT_NE(e.find("segment 2 is 2 bytes, fewer than the 8 that Rows x Columns = 480 bytes need"), std::string::npos) << e;
+  // Segment 1 all no-op control bytes (-128): it codes nothing.
+  e = broken([&](std::vector<char>* b) {
+    for (size_t i = frag + 64; i < frag + le32(good, frag + 8); ++i) (*b)[i] = char(0x80);
+  });
+  EXPECT_NE(e.find(victim + ": RLE segment 1 (byte " + std::to_string(frag + 64)), std::string::npos) << e;
+  EXPECT_NE(e.find("ends after 0 of its 480 bytes (Rows x Columns, PS3.5 G.3.2)"), std::string::npos) << e;
+  // The pixel data not encapsulated, under the RLE transfer syntax.
+  e = broken([&](std::vector<char>* b) {
+    const char ts[] = "1.2.840.10008.1.2.1";  // explicit VR LE, same length padded with NUL
+    const std::string rle = "1.2.840.10008.1.2.5";
+    const auto it = std::search(b->begin(), b->end(), rle.begin(), rle.end());
+    std::copy(ts, ts + sizeof ts - 1, it);
+  });
+  EXPECT_NE(e.find("encapsulated"), std::string::npos) << e;
+  // Truncations (every one in the pixel data) and every byte of the pixel
+  // data set to 0x80 or 0xFF: read or refused with an error naming the
+  // file, never a crash.
+  size_t refused = 0, read = 0;
+  for (size_t n = 0; n < good.size(); n += n + 24 < frag ? 13 : 1) {
+    put_bytes(victim, std::vector<char>(good.begin(), good.begin() + std::ptrdiff_t(n)));
+    e = error_of(d + "/s");
+    if (e.empty()) {
+      ++read;
+    } else {
+      ++refused;
+      EXPECT_NE(e.find(d + "/s"), std::string::npos) << e;
+    }
+  }
+  for (size_t i = frag - 24; i < good.size(); ++i)
+    for (const char x : {char(0x80), char(0xFF)}) {
+      e = broken([&](std::vector<char>* b) { (*b)[i] = x; });
+      if (e.empty()) {
+        ++read;
+      } else {
+        ++refused;
+        EXPECT_NE(e.find(d + "/s"), std::string::npos) << e;
+      }
+    }
+  EXPECT_GT(refused, good.size() - frag);
+  std::printf("  %zu broken files refused, %zu read\n", refused, read);
   sh("rm -rf '" + d + "'");
 }
 

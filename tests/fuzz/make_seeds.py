@@ -532,7 +532,10 @@ def dicom_seeds():
              ("bits12", "int16", 2, "--bits-stored 12 --garbage-high-bits --step 0,0.2,1.5"),
              ("jpegls", "uint8", 1, "--compressed"),
              ("multiframe_i16", "int16", 2, "--multiframe --slope 0.5 --intercept -1024"),
-             ("multiframe_implicit", "uint8", 1, "--multiframe --syntax implicit")]
+             ("multiframe_implicit", "uint8", 1, "--multiframe --syntax implicit"),
+             ("rle_i16", "int16", 2, "--syntax rle --bits-stored 12 --garbage-high-bits"),
+             ("rle_u8", "uint8", 1, "--syntax rle"),
+             ("multiframe_rle", "uint16", 2, "--multiframe --syntax rle")]
     with tempfile.TemporaryDirectory() as tmp:
         for name, dtype, size, opts in cases:
             raw = os.path.join(tmp, name + ".raw")

@@ -6,10 +6,11 @@
 // input must answer with an error instead. Only what a volume needs is read:
 // the PS3.10 file meta information, then the top-level data elements of the
 // data set up to the pixel data, in the uncompressed transfer syntaxes
-// (implicit VR little endian, explicit VR little and big endian), with the
-// functional-group sequences of multi-frame files; other sequences are
-// skipped by their lengths or delimiters, nested at most 32 deep. Every
-// length is checked against the bytes left before it is used.
+// (implicit VR little endian, explicit VR little and big endian) and RLE
+// Lossless (PS3.5 Annex G, decoded here), with the functional-group
+// sequences of multi-frame files; other sequences are skipped by their
+// lengths or delimiters, nested at most 32 deep. Every length is checked
+// against the bytes left before it is used.
 #include "isc/convert/dicom.h"
 
 #include <dirent.h>
@@ -95,6 +96,17 @@ bool kept_sequence(uint32_t t) {
          t == kPlanePosition || t == kValueTransformation;
 }
 
+// PS3.5 G.5: one RLE Lossless frame, the fragment that holds it (file
+// offset and length) and its header: the number of segments and their offsets
+// from the fragment's start.
+struct RleFrame {
+  size_t offset = 0, length = 0;
+  uint32_t segments = 0;
+  uint32_t segment_offset[15] = {};
+};
+constexpr const char* kRleLossless = "1.2.840.10008.1.2.5";
+constexpr size_t kMaxFragments = 32768;  // one per frame, frames <= 32768 (spec §9)
+
 // One parsed file: its top-level data set and where the pixel data is.
 struct DicomFile : Node {
   std::vector<uint8_t> bytes;  // the whole file (released once the header is parsed, in a scan)
@@ -103,6 +115,8 @@ struct DicomFile : Node {
   bool big_endian = false;
   size_t pixel_offset = 0, pixel_length = 0;
   bool has_pixels = false, encapsulated = false;
+  bool rle = false;                  // RLE Lossless: the frames are in rle_frames
+  std::vector<RleFrame> rle_frames;  // after the Basic Offset Table, in order
 };
 
 class Parser {
@@ -126,9 +140,11 @@ class Parser {
     } else if (ts == "1.2.840.10008.1.2.1") {
     } else if (ts == "1.2.840.10008.1.2.2") {
       big_ = true;
+    } else if (ts == kRleLossless) {
+      out->rle = true;  // explicit VR little endian, PixelData encapsulated (PS3.5 A.4.2)
     } else if (ts == "1.2.840.10008.1.2.1.99") {
       fail(file_, "TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.1.99, deflated explicit VR little endian; "
-                  "only uncompressed files are read (decompress first, e.g. with gdcmconv --raw IN OUT)");
+                  "only uncompressed and RLE Lossless files are read (decompress first, e.g. with gdcmconv --raw IN OUT)");
     } else if (ts.empty()) {
       fail(file_, "the file meta information has no TransferSyntaxUID (0002,0010)");
     } else {
@@ -160,6 +176,40 @@ class Parser {
     size_t a = 0;
     while (a < e && v[a] == ' ') ++a;
     return v.substr(a, e - a);
+  }
+
+  // PS3.5 A.4: encapsulated pixel data is a Basic Offset Table item, one
+  // item per fragment and a Sequence Delimitation Item; RLE Lossless holds
+  // each frame in one fragment, which starts with the 64-byte header of
+  // PS3.5 G.5 (a segment count and 15 segment offsets, little endian).
+  void rle_fragments(size_t at, size_t end) {
+    bool table = true;  // the first item is the Basic Offset Table
+    for (;;) {
+      if (at + 8 > end) bad(at, "PixelData (7FE0,0010) ends before its Sequence Delimitation Item (PS3.5 A.4)");
+      const uint32_t t = tag_at(at), len = u32(at + 4);
+      if (t == kSequenceEnd) {
+        if (table) bad(at, "PixelData (7FE0,0010) has no Basic Offset Table item (PS3.5 A.4)");
+        return;
+      }
+      if (t != kItem)
+        bad(at, "PixelData (7FE0,0010) holds " + hex_tag(t) + " where an item (FFFE,E000) belongs (PS3.5 A.4)");
+      if (len == kUndefined || len > end - at - 8)
+        bad(at, "a PixelData (7FE0,0010) item of " + std::to_string(len) + " bytes runs past the end of the file");
+      if (!table) {
+        if (out_->rle_frames.size() >= kMaxFragments)
+          bad(at, "PixelData (7FE0,0010) holds more than " + std::to_string(kMaxFragments) + " fragments");
+        RleFrame fr;
+        fr.offset = at + 8;
+        fr.length = len;
+        if (len >= 64) {
+          fr.segments = u32(at + 8);
+          for (int k = 0; k < 15; ++k) fr.segment_offset[k] = u32(at + 12 + 4 * size_t(k));
+        }
+        out_->rle_frames.push_back(fr);
+      }
+      table = false;
+      at += 8 + size_t(len);
+    }
   }
 
   // One data element at *at, which must end by `end`; false at the pixel
@@ -202,6 +252,7 @@ class Parser {
       if (len != kUndefined && len > end - value)
         bad(start, "PixelData (7FE0,0010) is " + std::to_string(len) + " bytes, more than the " +
                        std::to_string(end - value) + " left in the file");
+      if (out_->rle && len == kUndefined) rle_fragments(value, end);
       return false;
     }
     Node* keep = node && kept_sequence(t) && vr == "SQ" ? node : nullptr;
@@ -515,6 +566,88 @@ Volume read_dicom_series(const std::string& path, const DicomReadOptions& option
 }
 
 namespace {
+// PS3.5 A.4.2 and G.5 for the RLE frames of file f: one fragment per frame,
+// each with one segment per byte of a sample (BitsAllocated / 8, most
+// significant first), segment offsets increasing inside the fragment, and
+// enough bytes for Rows x Columns of each segment: a PackBits run codes at
+// most 128 bytes in 2, so a short fragment cannot stand for a large frame
+// (memory follows the input, as for uncompressed data).
+void check_rle_frames(const std::string& f, const DicomFile& d, uint32_t rows, uint32_t columns, int bytes,
+                      uint32_t frames) {
+  if (!d.encapsulated)
+    fail(f, "the transfer syntax is RLE Lossless, but PixelData (7FE0,0010) is not encapsulated (PS3.5 A.4)");
+  if (d.rle_frames.size() != frames)
+    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(d.rle_frames.size()) +
+                " fragments after its Basic Offset Table; RLE Lossless puts each of the " + std::to_string(frames) +
+                (frames == 1 ? " frame" : " frames") + " in one fragment (PS3.5 A.4.2)");
+  const uint64_t pixels = uint64_t(rows) * columns, least = 2 * ((pixels + 127) / 128);
+  for (size_t k = 0; k < frames; ++k) {
+    const RleFrame& fr = d.rle_frames[k];
+    const std::string where = "the RLE fragment of frame " + std::to_string(k + 1) + " (byte " +
+                              std::to_string(fr.offset) + ")";
+    if (fr.length < 64) fail(f, where + " is " + std::to_string(fr.length) + " bytes, shorter than its 64-byte header (PS3.5 G.5)");
+    if (fr.segments != uint32_t(bytes))
+      fail(f, where + " has " + std::to_string(fr.segments) + " segments; BitsAllocated " + std::to_string(8 * bytes) +
+                  " with one sample per pixel needs " + std::to_string(bytes) + " (PS3.5 G.2)");
+    for (uint32_t s = 0; s < fr.segments; ++s) {
+      const uint64_t a = fr.segment_offset[s], b = s + 1 < fr.segments ? fr.segment_offset[s + 1] : fr.length;
+      if (s == 0 && a != 64)
+        fail(f, where + ": segment 1 starts at offset " + std::to_string(a) + ", not 64, right after the header (PS3.5 G.5)");
+      if (b < a || b > fr.length)
+        fail(f, where + ": segment " + std::to_string(s + 1) + " runs from offset " + std::to_string(a) + " to " +
+                    std::to_string(b) + ", outside the fragment's " + std::to_string(fr.length) + " bytes (PS3.5 G.5)");
+      if (b - a < least)
+        fail(f, where + ": segment " + std::to_string(s + 1) + " is " + std::to_string(b - a) + " bytes, fewer than the " +
+                    std::to_string(least) + " that Rows x Columns = " + std::to_string(pixels) +
+                    " bytes need at 128 bytes per 2-byte run (PS3.5 G.3.1)");
+    }
+  }
+}
+
+// PS3.5 G.3.2: the segments of one checked RLE frame into `out`, `pixels`
+// samples of `bytes` bytes in the host's (little-endian) order; segment s
+// holds byte `bytes - 1 - s` of every sample. A control byte n codes n + 1
+// literal bytes (0..127), one byte repeated 1 - n times (-127..-1), or
+// nothing (-128). A segment must fill its Rows x Columns bytes; what it codes
+// beyond them (an odd-length padding byte, a run past the end) is dropped,
+// as pydicom and GDCM do.
+void decode_rle_frame(const std::string& label, const DicomFile& d, const RleFrame& fr, size_t pixels, int bytes,
+                      uint8_t* out) {
+  for (int s = 0; s < bytes; ++s) {
+    const size_t a = fr.segment_offset[s], b = s + 1 < bytes ? fr.segment_offset[s + 1] : fr.length;
+    const uint8_t* in = d.bytes.data() + fr.offset + a;
+    const size_t n = b - a;
+    uint8_t* o = out + (bytes - 1 - s);
+    size_t i = 0, filled = 0;
+    while (filled < pixels) {
+      if (i >= n)
+        fail(label, "RLE segment " + std::to_string(s + 1) + " (byte " + std::to_string(fr.offset + a) + ", " +
+                        std::to_string(n) + " bytes) ends after " + std::to_string(filled) + " of its " +
+                        std::to_string(pixels) + " bytes (Rows x Columns, PS3.5 G.3.2)");
+      const int c = int(int8_t(in[i++]));
+      if (c >= 0) {
+        const size_t len = size_t(c) + 1;
+        if (len > n - i)
+          fail(label, "RLE segment " + std::to_string(s + 1) + " (byte " + std::to_string(fr.offset + a) +
+                          "): a literal run of " + std::to_string(len) + " bytes at byte " +
+                          std::to_string(fr.offset + a + i - 1) + " runs past the segment's end (PS3.5 G.3.2)");
+        const size_t take = std::min(len, pixels - filled);
+        for (size_t m = 0; m < take; ++m) o[(filled + m) * size_t(bytes)] = in[i + m];
+        i += len;
+        filled += take;
+      } else if (c != -128) {
+        if (i >= n)
+          fail(label, "RLE segment " + std::to_string(s + 1) + " (byte " + std::to_string(fr.offset + a) +
+                          "): a replicate run at its last byte has no byte to repeat (PS3.5 G.3.2)");
+        const uint8_t v = in[i++];
+        const size_t take = std::min(size_t(1 - c), pixels - filled);
+        for (size_t m = 0; m < take; ++m) o[(filled + m) * size_t(bytes)] = v;
+        filled += take;
+      }
+    }
+  }
+}
+
 Volume read_series(const std::string& path, const DicomReadOptions& options, ScanNotes* notes) {
   std::vector<DicomSeries> all = find_series(path, notes);
   if (all.empty()) fail(path, "no DICOM image files found");
@@ -575,7 +708,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
                   " is outside 2..32768 each and 2^25 in all (spec §9)");
     if (!d.unsupported_ts.empty())
       fail(f, "TransferSyntaxUID (0002,0010) is " + d.unsupported_ts +
-                  ", a compressed or deflated transfer syntax; only uncompressed files are read (decompress the "
+                  ", a compressed or deflated transfer syntax; only uncompressed and RLE Lossless files are read (decompress the "
                   "series first, e.g. with gdcmconv --raw IN OUT or dcmdjpeg IN OUT)");
     uint32_t frames = 1;
     if (!trim(text(&d, kFrames)).empty()) {
@@ -590,12 +723,16 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     // The pixel data is there before the volume is allocated: memory follows
     // the input, not the Rows, Columns and frames a small file can claim.
     const uint64_t need = uint64_t(c.rows) * c.columns * uint64_t(c.bits_allocated / 8) * frames;
-    if (d.encapsulated)
-      fail(f, "PixelData (7FE0,0010) is encapsulated (compressed) in an uncompressed transfer syntax");
-    if (d.pixel_length < need)
-      throw Error(ErrorCode::VolumeData, f + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
-                                             " bytes, fewer than Rows x Columns x BitsAllocated/8" +
-                                             (frames > 1 ? " x NumberOfFrames" : "") + " = " + std::to_string(need));
+    if (d.rle) {
+      check_rle_frames(f, d, c.rows, c.columns, c.bits_allocated / 8, frames);
+    } else {
+      if (d.encapsulated)
+        fail(f, "PixelData (7FE0,0010) is encapsulated (compressed) in an uncompressed transfer syntax");
+      if (d.pixel_length < need)
+        throw Error(ErrorCode::VolumeData, f + ": PixelData (7FE0,0010) has " + std::to_string(d.pixel_length) +
+                                               " bytes, fewer than Rows x Columns x BitsAllocated/8" +
+                                               (frames > 1 ? " x NumberOfFrames" : "") + " = " + std::to_string(need));
+    }
     // PS3.3 C.7.6.16: in a multi-frame file the geometry and the rescale of a
     // frame are in its item of the per-frame functional groups, or in the
     // shared ones.
@@ -727,12 +864,20 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     if (!one_file || k == 0) load(s.file, one_file ? &multi : &one);
     const DicomFile& d = one_file ? multi : one;
     const uint64_t at = uint64_t(s.frame) * slice_bytes;
-    if (d.encapsulated || d.pixel_length < at + slice_bytes)
-      throw Error(ErrorCode::VolumeData, s.label + ": PixelData (7FE0,0010) changed while it was read");
     uint8_t* out = v.data.data() + k * slice_bytes;
-    std::memcpy(out, d.bytes.data() + d.pixel_offset + at, slice_bytes);
-    if (d.big_endian && bytes > 1)
-      for (size_t i = 0; i < slice_bytes; i += bytes) std::reverse(out + i, out + i + bytes);
+    if (d.rle) {
+      if (!d.encapsulated || d.rle_frames.size() <= s.frame)
+        throw Error(ErrorCode::VolumeData, s.label + ": PixelData (7FE0,0010) changed while it was read");
+      if (!one_file || k == 0)  // as at the scan: the file is read again here
+        check_rle_frames(s.file, d, first.rows, first.columns, int(bytes), one_file ? uint32_t(nz) : 1u);
+      decode_rle_frame(s.label, d, d.rle_frames[s.frame], size_t(first.columns) * first.rows, int(bytes), out);
+    } else {
+      if (d.encapsulated || d.pixel_length < at + slice_bytes)
+        throw Error(ErrorCode::VolumeData, s.label + ": PixelData (7FE0,0010) changed while it was read");
+      std::memcpy(out, d.bytes.data() + d.pixel_offset + at, slice_bytes);
+      if (d.big_endian && bytes > 1)
+        for (size_t i = 0; i < slice_bytes; i += bytes) std::reverse(out + i, out + i + bytes);
+    }
     // Only BitsStored bits are the value: the others are masked off, or are
     // copies of the sign bit for signed values (§C.7.6.3.1.1 of PS3.3).
     if (s.bits_stored < s.bits_allocated) {
