@@ -582,6 +582,119 @@ TEST(Dicom, BrokenRleDataIsAnErrorNamingTheFileAndTheRule) {
   sh("rm -rf '" + d + "'");
 }
 
+// Each file of series `from` compressed by `tool ARGS IN OUT` into `to`.
+bool compress_series(const std::string& tool, const std::string& from, const std::string& to) {
+  return sh("mkdir -p '" + to + "' && for f in '" + from + "'/*; do " + tool + " \"$f\" '" + to +
+            "/'$(basename \"$f\") || exit 1; done") == 0;
+}
+
+// Lossless JPEG (ITU-T T.81 process 14) as DCMTK's and GDCM's encoders write
+// it: every predictor, 8 and 12-in-16 bits with junk high bits, a point
+// transform, an enhanced multi-frame file.
+TEST(Dicom, LosslessJpegSeriesReadLikeTheirUncompressedSeries) {
+  REQUIRE_INPUTS();
+  if (sh("command -v dcmcjpeg > /dev/null") != 0) GTEST_SKIP() << "dcmcjpeg (Debian dcmtk) is absent";
+  const std::string d = tmpdir();
+  const isc::Volume v8 = ch2_part(75, 3);
+  const isc::Volume v16 = ch2_part(70, 3, isc::VoxelType::I16, 13, -1500);
+  write_series(v8, d + "/u8", "");
+  write_series(v16, d + "/i16", "--bits-stored 12 --garbage-high-bits --slope 2 --intercept -1024");
+  const isc::Volume plain8 = isc::convert::read_dicom_series(d + "/u8");
+  const isc::Volume plain16 = isc::convert::read_dicom_series(d + "/i16");
+  const std::vector<std::string> options = {"+e1",         "+el +sv 1", "+el +sv 2", "+el +sv 3",
+                                            "+el +sv 4",   "+el +sv 5", "+el +sv 6", "+el +sv 7"};
+  for (size_t n = 0; n < options.size(); ++n) {
+    const std::string o = options[n];
+    ASSERT_TRUE(compress_series("dcmcjpeg " + o, d + "/u8", d + "/u8_" + std::to_string(n))) << o;
+    ASSERT_TRUE(compress_series("dcmcjpeg " + o, d + "/i16", d + "/i16_" + std::to_string(n))) << o;
+    EXPECT_TRUE(isc::convert::read_dicom_series(d + "/u8_" + std::to_string(n)).data == plain8.data) << o;
+    const isc::Volume j16 = isc::convert::read_dicom_series(d + "/i16_" + std::to_string(n));
+    EXPECT_TRUE(j16.data == plain16.data) << o;
+    EXPECT_EQ(j16.scale_slope, 2) << o;
+  }
+  // Point transform 2: the low two bits are dropped by the encoder.
+  ASSERT_TRUE(compress_series("dcmcjpeg +el +sv 7 +pt 2", d + "/u8", d + "/u8_pt"));
+  const isc::Volume pt = isc::convert::read_dicom_series(d + "/u8_pt");
+  ASSERT_EQ(pt.data.size(), plain8.data.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < pt.data.size(); ++i) differ += pt.data[i] != (plain8.data[i] & 0xFC);
+  EXPECT_EQ(differ, 0u) << "point transform 2";
+  // An enhanced multi-frame file: one JPEG fragment per frame.
+  write_series(v16, d + "/mf", "--multiframe");
+  ASSERT_TRUE(compress_series("dcmcjpeg +el +sv 6", d + "/mf", d + "/mf_jpeg"));
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/mf_jpeg").data == v16.data);
+  if (sh("command -v gdcmconv > /dev/null") == 0) {
+    ASSERT_TRUE(compress_series("gdcmconv -J", d + "/i16", d + "/gdcm"));
+    EXPECT_TRUE(isc::convert::read_dicom_series(d + "/gdcm").data == plain16.data) << "GDCM's lossless JPEG";
+  }
+  sh("rm -rf '" + d + "'");
+}
+
+TEST(Dicom, BrokenLosslessJpegIsAnErrorNamingTheFileAndTheRule) {
+  REQUIRE_INPUTS();
+  if (sh("command -v dcmcjpeg > /dev/null") != 0) GTEST_SKIP() << "dcmcjpeg (Debian dcmtk) is absent";
+  const std::string d = tmpdir();
+  const isc::Volume v = crop(ch2_part(80, 2, isc::VoxelType::I16, 7, -300), 60, 70, 24, 20);
+  write_series(v, d + "/u", "");
+  ASSERT_TRUE(compress_series("dcmcjpeg +el +sv 4", d + "/u", d + "/s"));
+  const std::string victim = d + "/s/IM00001";
+  const std::vector<char> good = file_bytes(victim);
+  size_t length = 0;
+  const size_t frag = first_fragment(good, &length);
+  ASSERT_GT(frag, 0u);
+  ASSERT_EQ(uint8_t(good[frag]), 0xFF);
+  ASSERT_EQ(uint8_t(good[frag + 1]), 0xD8) << "the fragment starts with SOI";
+  const auto find = [&](uint8_t m) {
+    for (size_t i = frag; i + 1 < frag + length; ++i)
+      if (uint8_t(good[i]) == 0xFF && uint8_t(good[i + 1]) == m) return i;
+    return size_t(0);
+  };
+  const size_t sof = find(0xC3), sos = find(0xDA), dht = find(0xC4);
+  ASSERT_GT(sof, 0u);
+  ASSERT_GT(sos, 0u);
+  ASSERT_GT(dht, 0u);
+  const auto broken = [&](const std::function<void(std::vector<char>*)>& change) {
+    std::vector<char> b = good;
+    change(&b);
+    put_bytes(victim, b);
+    const std::string e = error_of(d + "/s");
+    put_bytes(victim, good);
+    return e;
+  };
+  std::string e = broken([&](std::vector<char>* b) { (*b)[sof + 1] = char(0xC0); });
+  EXPECT_NE(e.find(victim + ": JPEG (byte " + std::to_string(sof) + ") has frame header SOF0, not SOF3"), std::string::npos) << e;
+  e = broken([&](std::vector<char>* b) { (*b)[sof + 6] = 0; });  // Y (lines) 20 -> 0
+  EXPECT_NE(e.find("but Columns x Rows is 24 x 20"), std::string::npos) << e;
+  // SOS: FF DA, Ls (2 bytes), Ns, Cs, Td/Ta, Ss, Se, Ah/Al.
+  e = broken([&](std::vector<char>* b) { (*b)[sos + 7] = 0; });
+  EXPECT_NE(e.find("has predictor (Ss) 0, not 1..7 (T.81 Table H.1)"), std::string::npos) << e;
+  e = broken([&](std::vector<char>* b) { (*b)[sos + 6] = 0x30; });
+  EXPECT_NE(e.find("uses Huffman table 3, which no DHT segment defines"), std::string::npos) << e;
+  e = broken([&](std::vector<char>* b) { (*b)[frag + 1] = char(0xD9); });
+  EXPECT_NE(e.find("does not start with the SOI marker"), std::string::npos) << e;
+  // Truncations (every one in the JPEG data) and every JPEG byte set to 0x00
+  // or 0xFF: read or refused with an error naming the file, never a crash.
+  size_t refused = 0, read = 0;
+  const auto count = [&](const std::string& m) {
+    if (m.empty()) {
+      ++read;
+    } else {
+      ++refused;
+      EXPECT_NE(m.find(d + "/s"), std::string::npos) << m;
+    }
+  };
+  for (size_t n = 0; n < good.size(); n += n + 24 < frag ? 13 : 1) {
+    put_bytes(victim, std::vector<char>(good.begin(), good.begin() + std::ptrdiff_t(n)));
+    count(error_of(d + "/s"));
+  }
+  for (size_t i = frag; i < frag + length; ++i)
+    for (const char x : {char(0x00), char(0xFF)}) count(broken([&](std::vector<char>* b) { (*b)[i] = x; }));
+  put_bytes(victim, good);
+  EXPECT_GT(refused, length);
+  std::printf("  %zu broken files refused, %zu read\n", refused, read);
+  sh("rm -rf '" + d + "'");
+}
+
 TEST(Dicom, EveryPydicomTestFileReadsOrIsRefusedWithAnError) {
   // pydicom's test files: real and crafted ones (big endian, implicit VR,
   // compressed, truncated, DICOMDIRs, reports, RT objects, private

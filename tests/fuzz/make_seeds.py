@@ -517,6 +517,7 @@ put("detached", "mhd_space_in_name", detached_input(mhd("MET_UCHAR", "input raw"
 # in the TwoFiles layout of fuzz_dicom.cpp; skipped when /usr/bin/python3 has no
 # pydicom. Fixed UIDs: the same bytes on every run.
 def dicom_seeds():
+    import shutil
     import subprocess
     import tempfile
     try:
@@ -548,6 +549,16 @@ def dicom_seeds():
             a = open(os.path.join(out, files[0]), "rb").read()
             b = open(os.path.join(out, files[1]), "rb").read() if len(files) > 1 else b""  # multi-frame: one file
             put("dicom", name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
+            # Lossless JPEG of the same files by DCMTK's encoder (Debian dcmtk), when it is here.
+            if name in ("explicit_u8", "bits12", "multiframe_i16") and shutil.which("dcmcjpeg"):
+                for tag, opts in (("sv1", ["+e1"]), ("sv6", ["+el", "+sv", "6"])):
+                    jpeg = []
+                    for fname in files[:2]:
+                        dst = os.path.join(tmp, name + "_" + tag + "_" + fname)
+                        subprocess.run(["dcmcjpeg"] + opts + [os.path.join(out, fname), dst], check=True)
+                        jpeg.append(open(dst, "rb").read())
+                    a, b = jpeg[0], jpeg[1] if len(jpeg) > 1 else b""
+                    put("dicom", "jpeg_" + tag + "_" + name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
 
 
 dicom_seeds()

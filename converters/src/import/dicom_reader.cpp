@@ -6,8 +6,9 @@
 // input must answer with an error instead. Only what a volume needs is read:
 // the PS3.10 file meta information, then the top-level data elements of the
 // data set up to the pixel data, in the uncompressed transfer syntaxes
-// (implicit VR little endian, explicit VR little and big endian) and RLE
-// Lossless (PS3.5 Annex G, decoded here), with the functional-group
+// (implicit VR little endian, explicit VR little and big endian), RLE
+// Lossless (PS3.5 Annex G, decoded here) and lossless JPEG (T.81 process 14,
+// jpeg_lossless.cpp), with the functional-group
 // sequences of multi-frame files; other sequences are skipped by their
 // lengths or delimiters, nested at most 32 deep. Every length is checked
 // against the bytes left before it is used.
@@ -29,6 +30,7 @@
 
 #include "format/limits.h"
 #include "isc/error.h"
+#include "jpeg_lossless.h"
 #include "util/path.h"
 #include "util/read_file.h"
 
@@ -96,16 +98,20 @@ bool kept_sequence(uint32_t t) {
          t == kPlanePosition || t == kValueTransformation;
 }
 
-// PS3.5 G.5: one RLE Lossless frame, the fragment that holds it (file
-// offset and length) and its header: the number of segments and their offsets
-// from the fragment's start.
-struct RleFrame {
+// PS3.5 A.4: one fragment of encapsulated pixel data (file offset and
+// length); for RLE Lossless (PS3.5 G.5) also its header: the number of
+// segments and their offsets from the fragment's start.
+struct Fragment {
   size_t offset = 0, length = 0;
   uint32_t segments = 0;
   uint32_t segment_offset[15] = {};
 };
 constexpr const char* kRleLossless = "1.2.840.10008.1.2.5";
-constexpr size_t kMaxFragments = 32768;  // one per frame, frames <= 32768 (spec §9)
+// Lossless JPEG, process 14 (any predictor), and process 14 with predictor 1.
+constexpr const char* kJpegLossless = "1.2.840.10008.1.2.4.57";
+constexpr const char* kJpegLosslessSv1 = "1.2.840.10008.1.2.4.70";
+constexpr size_t kMaxFragments = 1 << 20;
+enum class PixelCodec { Native, Rle, JpegLossless };
 
 // One parsed file: its top-level data set and where the pixel data is.
 struct DicomFile : Node {
@@ -115,8 +121,8 @@ struct DicomFile : Node {
   bool big_endian = false;
   size_t pixel_offset = 0, pixel_length = 0;
   bool has_pixels = false, encapsulated = false;
-  bool rle = false;                  // RLE Lossless: the frames are in rle_frames
-  std::vector<RleFrame> rle_frames;  // after the Basic Offset Table, in order
+  PixelCodec codec = PixelCodec::Native;
+  std::vector<Fragment> fragments;  // encapsulated: after the Basic Offset Table, in order
 };
 
 class Parser {
@@ -141,10 +147,12 @@ class Parser {
     } else if (ts == "1.2.840.10008.1.2.2") {
       big_ = true;
     } else if (ts == kRleLossless) {
-      out->rle = true;  // explicit VR little endian, PixelData encapsulated (PS3.5 A.4.2)
+      out->codec = PixelCodec::Rle;  // explicit VR little endian, PixelData encapsulated (PS3.5 A.4.2)
+    } else if (ts == kJpegLossless || ts == kJpegLosslessSv1) {
+      out->codec = PixelCodec::JpegLossless;  // the same, frames in JPEG (PS3.5 A.4.1, 8.2.1)
     } else if (ts == "1.2.840.10008.1.2.1.99") {
       fail(file_, "TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.1.99, deflated explicit VR little endian; "
-                  "only uncompressed and RLE Lossless files are read (decompress first, e.g. with gdcmconv --raw IN OUT)");
+                  "only uncompressed, RLE Lossless and lossless JPEG files are read (decompress first, e.g. with gdcmconv --raw IN OUT)");
     } else if (ts.empty()) {
       fail(file_, "the file meta information has no TransferSyntaxUID (0002,0010)");
     } else {
@@ -179,10 +187,10 @@ class Parser {
   }
 
   // PS3.5 A.4: encapsulated pixel data is a Basic Offset Table item, one
-  // item per fragment and a Sequence Delimitation Item; RLE Lossless holds
+  // item per fragment and a Sequence Delimitation Item. RLE Lossless holds
   // each frame in one fragment, which starts with the 64-byte header of
   // PS3.5 G.5 (a segment count and 15 segment offsets, little endian).
-  void rle_fragments(size_t at, size_t end) {
+  void fragments(size_t at, size_t end) {
     bool table = true;  // the first item is the Basic Offset Table
     for (;;) {
       if (at + 8 > end) bad(at, "PixelData (7FE0,0010) ends before its Sequence Delimitation Item (PS3.5 A.4)");
@@ -196,16 +204,16 @@ class Parser {
       if (len == kUndefined || len > end - at - 8)
         bad(at, "a PixelData (7FE0,0010) item of " + std::to_string(len) + " bytes runs past the end of the file");
       if (!table) {
-        if (out_->rle_frames.size() >= kMaxFragments)
+        if (out_->fragments.size() >= kMaxFragments)
           bad(at, "PixelData (7FE0,0010) holds more than " + std::to_string(kMaxFragments) + " fragments");
-        RleFrame fr;
+        Fragment fr;
         fr.offset = at + 8;
         fr.length = len;
-        if (len >= 64) {
+        if (out_->codec == PixelCodec::Rle && len >= 64) {
           fr.segments = u32(at + 8);
           for (int k = 0; k < 15; ++k) fr.segment_offset[k] = u32(at + 12 + 4 * size_t(k));
         }
-        out_->rle_frames.push_back(fr);
+        out_->fragments.push_back(fr);
       }
       table = false;
       at += 8 + size_t(len);
@@ -252,7 +260,7 @@ class Parser {
       if (len != kUndefined && len > end - value)
         bad(start, "PixelData (7FE0,0010) is " + std::to_string(len) + " bytes, more than the " +
                        std::to_string(end - value) + " left in the file");
-      if (out_->rle && len == kUndefined) rle_fragments(value, end);
+      if (out_->codec != PixelCodec::Native && len == kUndefined) fragments(value, end);
       return false;
     }
     Node* keep = node && kept_sequence(t) && vr == "SQ" ? node : nullptr;
@@ -576,13 +584,13 @@ void check_rle_frames(const std::string& f, const DicomFile& d, uint32_t rows, u
                       uint32_t frames) {
   if (!d.encapsulated)
     fail(f, "the transfer syntax is RLE Lossless, but PixelData (7FE0,0010) is not encapsulated (PS3.5 A.4)");
-  if (d.rle_frames.size() != frames)
-    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(d.rle_frames.size()) +
+  if (d.fragments.size() != frames)
+    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(d.fragments.size()) +
                 " fragments after its Basic Offset Table; RLE Lossless puts each of the " + std::to_string(frames) +
                 (frames == 1 ? " frame" : " frames") + " in one fragment (PS3.5 A.4.2)");
   const uint64_t pixels = uint64_t(rows) * columns, least = 2 * ((pixels + 127) / 128);
   for (size_t k = 0; k < frames; ++k) {
-    const RleFrame& fr = d.rle_frames[k];
+    const Fragment& fr = d.fragments[k];
     const std::string where = "the RLE fragment of frame " + std::to_string(k + 1) + " (byte " +
                               std::to_string(fr.offset) + ")";
     if (fr.length < 64) fail(f, where + " is " + std::to_string(fr.length) + " bytes, shorter than its 64-byte header (PS3.5 G.5)");
@@ -611,7 +619,7 @@ void check_rle_frames(const std::string& f, const DicomFile& d, uint32_t rows, u
 // nothing (-128). A segment must fill its Rows x Columns bytes; what it codes
 // beyond them (an odd-length padding byte, a run past the end) is dropped,
 // as pydicom and GDCM do.
-void decode_rle_frame(const std::string& label, const DicomFile& d, const RleFrame& fr, size_t pixels, int bytes,
+void decode_rle_frame(const std::string& label, const DicomFile& d, const Fragment& fr, size_t pixels, int bytes,
                       uint8_t* out) {
   for (int s = 0; s < bytes; ++s) {
     const size_t a = fr.segment_offset[s], b = s + 1 < bytes ? fr.segment_offset[s + 1] : fr.length;
@@ -646,6 +654,44 @@ void decode_rle_frame(const std::string& label, const DicomFile& d, const RleFra
       }
     }
   }
+}
+
+// PS3.5 A.4.1 for the lossless JPEG frames of file f: a single frame may be
+// split over several fragments, which are then one JPEG stream; several
+// frames take one fragment each. A JPEG sample takes at least one bit (a
+// Huffman code), so the fragments hold at least Rows x Columns / 8 bytes per
+// frame: memory follows the input.
+void check_jpeg_frames(const std::string& f, const DicomFile& d, uint32_t rows, uint32_t columns, int bytes,
+                       uint32_t frames) {
+  if (!d.encapsulated)
+    fail(f, "the transfer syntax is lossless JPEG, but PixelData (7FE0,0010) is not encapsulated (PS3.5 A.4)");
+  if (bytes > 2) fail(f, "BitsAllocated is " + std::to_string(8 * bytes) + "; lossless JPEG has at most 16 bits per sample");
+  if (d.fragments.empty()) fail(f, "PixelData (7FE0,0010) holds no fragment after its Basic Offset Table (PS3.5 A.4)");
+  if (frames > 1 && d.fragments.size() != frames)
+    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(d.fragments.size()) + " fragments for " +
+                std::to_string(frames) + " frames; frames split over fragments are not read (PS3.5 A.4.1)");
+  uint64_t have = 0;
+  for (const Fragment& fr : d.fragments) have += fr.length;
+  const uint64_t samples = uint64_t(rows) * columns * frames;
+  if (have * 8 < samples)
+    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(have) + " bytes of JPEG, fewer than the " +
+                std::to_string((samples + 7) / 8) + " that " + std::to_string(samples) +
+                " samples of at least one bit need (T.81 H.2)");
+}
+
+// One lossless JPEG frame (jpeg_lossless.cpp) into `out`.
+void decode_jpeg_frame(const std::string& label, const DicomFile& d, uint32_t frame, uint32_t frames, uint32_t rows,
+                       uint32_t columns, int bytes, uint8_t* out) {
+  if (frames > 1 || d.fragments.size() == 1) {
+    const Fragment& fr = d.fragments[frame];
+    decode_jpeg_lossless(d.bytes.data() + fr.offset, fr.length, rows, columns, bytes, out, label, fr.offset);
+    return;
+  }
+  std::vector<uint8_t> joined;  // a frame over several fragments: one stream
+  for (const Fragment& fr : d.fragments) joined.insert(joined.end(), d.bytes.begin() + std::ptrdiff_t(fr.offset),
+                                                      d.bytes.begin() + std::ptrdiff_t(fr.offset + fr.length));
+  decode_jpeg_lossless(joined.data(), joined.size(), rows, columns, bytes, out,
+                               label + " (its fragments joined, offsets from the first)", d.fragments[0].offset);
 }
 
 Volume read_series(const std::string& path, const DicomReadOptions& options, ScanNotes* notes) {
@@ -708,7 +754,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
                   " is outside 2..32768 each and 2^25 in all (spec §9)");
     if (!d.unsupported_ts.empty())
       fail(f, "TransferSyntaxUID (0002,0010) is " + d.unsupported_ts +
-                  ", a compressed or deflated transfer syntax; only uncompressed and RLE Lossless files are read (decompress the "
+                  ", a compressed or deflated transfer syntax; only uncompressed, RLE Lossless and lossless JPEG files are read (decompress the "
                   "series first, e.g. with gdcmconv --raw IN OUT or dcmdjpeg IN OUT)");
     uint32_t frames = 1;
     if (!trim(text(&d, kFrames)).empty()) {
@@ -723,8 +769,10 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     // The pixel data is there before the volume is allocated: memory follows
     // the input, not the Rows, Columns and frames a small file can claim.
     const uint64_t need = uint64_t(c.rows) * c.columns * uint64_t(c.bits_allocated / 8) * frames;
-    if (d.rle) {
+    if (d.codec == PixelCodec::Rle) {
       check_rle_frames(f, d, c.rows, c.columns, c.bits_allocated / 8, frames);
+    } else if (d.codec == PixelCodec::JpegLossless) {
+      check_jpeg_frames(f, d, c.rows, c.columns, c.bits_allocated / 8, frames);
     } else {
       if (d.encapsulated)
         fail(f, "PixelData (7FE0,0010) is encapsulated (compressed) in an uncompressed transfer syntax");
@@ -865,12 +913,16 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     const DicomFile& d = one_file ? multi : one;
     const uint64_t at = uint64_t(s.frame) * slice_bytes;
     uint8_t* out = v.data.data() + k * slice_bytes;
-    if (d.rle) {
-      if (!d.encapsulated || d.rle_frames.size() <= s.frame)
-        throw Error(ErrorCode::VolumeData, s.label + ": PixelData (7FE0,0010) changed while it was read");
-      if (!one_file || k == 0)  // as at the scan: the file is read again here
-        check_rle_frames(s.file, d, first.rows, first.columns, int(bytes), one_file ? uint32_t(nz) : 1u);
-      decode_rle_frame(s.label, d, d.rle_frames[s.frame], size_t(first.columns) * first.rows, int(bytes), out);
+    if (d.codec != PixelCodec::Native) {
+      // As at the scan: the file is read again here.
+      const uint32_t frames = one_file ? uint32_t(nz) : 1u;
+      if (d.codec == PixelCodec::Rle) {
+        if (!one_file || k == 0) check_rle_frames(s.file, d, first.rows, first.columns, int(bytes), frames);
+        decode_rle_frame(s.label, d, d.fragments[s.frame], size_t(first.columns) * first.rows, int(bytes), out);
+      } else {
+        if (!one_file || k == 0) check_jpeg_frames(s.file, d, first.rows, first.columns, int(bytes), frames);
+        decode_jpeg_frame(s.label, d, s.frame, frames, first.rows, first.columns, int(bytes), out);
+      }
     } else {
       if (d.encapsulated || d.pixel_length < at + slice_bytes)
         throw Error(ErrorCode::VolumeData, s.label + ": PixelData (7FE0,0010) changed while it was read");
