@@ -8,9 +8,13 @@
 namespace isc::convert {
 namespace {
 
-// T.81 Annex C / F.2.2.3: a Huffman table as its canonical code, by length.
+// T.81 Annex C / F.2.2.3: a Huffman table as its canonical code, by length,
+// and for the codes of up to kLookup bits a table by the next kLookup bits:
+// length << 8 | value, 0 for a longer code.
+constexpr int kLookup = 9;
 struct Huffman {
   bool defined = false;
+  uint16_t lookup[1 << kLookup] = {};
   int32_t maxcode[18] = {};  // largest code of length l, -1 when none; maxcode[17] ends the search
   int32_t mincode[17] = {};
   int valptr[17] = {};
@@ -150,6 +154,12 @@ class Decoder {
         code <<= 1;
       }
       h.maxcode[17] = INT32_MAX;
+      for (int l = 1; l <= kLookup; ++l)
+        for (int32_t c = h.mincode[l]; count[l] && c <= h.maxcode[l]; ++c) {
+          const int v = h.values[h.valptr[l] + c - h.mincode[l]];
+          const uint32_t first = uint32_t(c) << (kLookup - l), span = uint32_t(1) << (kLookup - l);
+          for (uint32_t x = first; x < first + span; ++x) h.lookup[x] = uint16_t(l << 8 | v);
+        }
       h.defined = true;
       at_ += 17 + size_t(total);
     }
@@ -177,31 +187,58 @@ class Decoder {
   }
 
   // Entropy-coded data (T.81 F.2.2.5): bytes, FF 00 standing for FF; a
-  // marker ends it.
-  int bit() {
-    if (nbits_ == 0) {
-      if (at_ >= n_) fail(at_, "ends inside its scan, after " + std::to_string(done_) + " samples (T.81 H.2)");
+  // marker ends it. Up to 8 bytes ahead are held in acc_ (nacc_ bits); at_
+  // stops at the marker or the end of the data.
+  void fill() {
+    while (nacc_ <= 56 && !ended_) {
+      if (at_ >= n_) {
+        ended_ = true;
+        break;
+      }
       uint8_t b = d_[at_];
       if (b == 0xFF) {
-        if (at_ + 1 >= n_ || d_[at_ + 1] != 0x00)
-          fail(at_, "has a marker inside its scan, after " + std::to_string(done_) + " of " + std::to_string(total_) +
-                        " samples (T.81 B.1.1.5)");
+        if (at_ + 1 >= n_ || d_[at_ + 1] != 0x00) {
+          ended_ = true;  // a marker (or FF at the very end)
+          break;
+        }
         ++at_;
       }
       ++at_;
-      cur_ = b;
-      nbits_ = 8;
+      acc_ = acc_ << 8 | b;
+      nacc_ += 8;
+      after_[pushed_++ % 16] = at_;
     }
-    --nbits_;
-    return (cur_ >> nbits_) & 1;
   }
-  // T.81 F.2.2.3 DECODE: one difference category.
+  [[noreturn]] void ran_out() const {
+    if (at_ >= n_) fail(at_, "ends inside its scan, after " + std::to_string(done_) + " samples (T.81 H.2)");
+    fail(at_, "has a marker inside its scan, after " + std::to_string(done_) + " of " + std::to_string(total_) +
+                  " samples (T.81 B.1.1.5)");
+  }
+  // The next n <= 16 bits.
+  uint32_t bits(int n) {
+    if (nacc_ < n) {
+      fill();
+      if (nacc_ < n) ran_out();
+    }
+    nacc_ -= n;
+    return uint32_t(acc_ >> nacc_) & ((uint32_t(1) << n) - 1);
+  }
+  // T.81 F.2.2.3 DECODE: one difference category; codes of up to kLookup
+  // bits by one look-up, longer ones bit by bit.
   int category() {
     const Huffman& h = *table_;
-    int32_t code = bit();
+    if (nacc_ < 16) fill();
+    if (nacc_ >= kLookup) {
+      const uint16_t e = h.lookup[uint32_t(acc_ >> (nacc_ - kLookup)) & ((1u << kLookup) - 1)];
+      if (e) {
+        nacc_ -= e >> 8;
+        return e & 0xFF;
+      }
+    }
+    int32_t code = int32_t(bits(1));
     int l = 1;
     while (code > h.maxcode[l]) {
-      code = (code << 1) | bit();
+      code = (code << 1) | int32_t(bits(1));
       if (++l > 16) fail(at_, "has a Huffman code no table entry has, at sample " + std::to_string(done_) + " (T.81 F.2.2.3)");
     }
     return h.values[h.valptr[l] + code - h.mincode[l]];
@@ -210,8 +247,7 @@ class Decoder {
   int32_t difference(int t) {
     if (t == 0) return 0;
     if (t == 16) return 32768;
-    int32_t v = 0;
-    for (int i = 0; i < t; ++i) v = (v << 1) | bit();
+    const int32_t v = int32_t(bits(t));
     return v < (int32_t(1) << (t - 1)) ? v - (int32_t(1) << t) + 1 : v;
   }
 
@@ -220,6 +256,7 @@ class Decoder {
   // above, the others by the predictor; all modulo 2^16, then << Pt.
   void scan(uint32_t rows, uint32_t columns, int bytes, uint8_t* out) {
     total_ = uint64_t(rows) * columns;
+    scan_start_ = at_;
     std::vector<int32_t> prev(columns), cur(columns);
     const int ss = info_.predictor, pt = info_.point_transform;
     const int32_t initial = int32_t(1) << (info_.precision - pt - 1);
@@ -253,7 +290,12 @@ class Decoder {
       }
       prev.swap(cur);
     }
-    nbits_ = 0;  // the rest of the last byte is fill (T.81 F.1.2.3)
+    // The rest of the last byte is fill (T.81 F.1.2.3). Bytes read ahead of
+    // it are not the scan's: at_ goes back to the byte after the last one
+    // used, where the EOI marker must be.
+    const uint32_t unused = uint32_t(nacc_ / 8);
+    if (unused) at_ = pushed_ > unused ? after_[(pushed_ - unused - 1) % 16] : scan_start_;
+    nacc_ = 0;
   }
 
   const uint8_t* d_;
@@ -265,8 +307,12 @@ class Decoder {
   const Huffman* table_ = nullptr;
   int component_ = -1;
   JpegLosslessInfo info_;
-  uint8_t cur_ = 0;
-  int nbits_ = 0;
+  uint64_t acc_ = 0;
+  int nacc_ = 0;
+  bool ended_ = false;
+  uint32_t pushed_ = 0;     // bytes taken into acc_
+  size_t after_[16] = {};   // at_ after each of the last 16
+  size_t scan_start_ = 0;
   uint64_t done_ = 0, total_ = 0;
 };
 
