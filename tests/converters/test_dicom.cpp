@@ -14,6 +14,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -468,6 +469,42 @@ size_t first_fragment(const std::vector<char>& b, size_t* length) {
   return item + 8;
 }
 
+// One file of the series in `dir`, to be broken: error() reads the series
+// with the file changed by `change`, then puts its bytes back.
+struct Victim {
+  std::string dir, file;
+  std::vector<char> good;
+  std::string error(const std::function<void(std::vector<char>*)>& change) const {
+    std::vector<char> b = good;
+    change(&b);
+    put_bytes(file, b);
+    const std::string e = error_of(dir);
+    put_bytes(file, good);
+    return e;
+  }
+  // Every truncation from `from` on (every 13th before it), and every byte of
+  // [first, last) set to each of `values`: each is read or refused with an
+  // error naming the series, never a crash. Counts in *refused and *read.
+  void truncate_and_overwrite(size_t from, size_t first, size_t last, std::initializer_list<char> values,
+                              size_t* refused, size_t* read) const {
+    const auto count = [&](const std::string& m) {
+      if (m.empty()) {
+        ++*read;
+      } else {
+        ++*refused;
+        EXPECT_NE(m.find(dir), std::string::npos) << m;
+      }
+    };
+    for (size_t n = 0; n < good.size(); n += n < from ? 13 : 1) {
+      put_bytes(file, std::vector<char>(good.begin(), good.begin() + std::ptrdiff_t(n)));
+      count(error_of(dir));
+    }
+    put_bytes(file, good);
+    for (size_t i = first; i < last; ++i)
+      for (const char x : values) count(error([&](std::vector<char>* b) { (*b)[i] = x; }));
+  }
+};
+
 // RLE Lossless (PS3.5 Annex G), as pydicom's encoder and GDCM's write it: the
 // same voxels as the uncompressed series, single-frame and multi-frame, 8 and
 // 16 bits, with junk above BitsStored.
@@ -518,35 +555,28 @@ TEST(Dicom, BrokenRleDataIsAnErrorNamingTheFileAndTheRule) {
   const isc::Volume v = crop(ch2_part(80, 2, isc::VoxelType::I16, 7, -300), 60, 70, 24, 20);
   write_series(v, d + "/s", "--syntax rle");
   const std::string victim = d + "/s/IM00001";
-  const std::vector<char> good = file_bytes(victim);
+  const Victim vf{d + "/s", victim, file_bytes(victim)};
+  const std::vector<char>& good = vf.good;
   size_t length = 0;
   const size_t frag = first_fragment(good, &length);
   ASSERT_GT(frag, 0u);
   ASSERT_EQ(le32(good, frag), 2u) << "two segments, the high and the low bytes";
   ASSERT_EQ(le32(good, frag + 4), 64u);
-  const auto broken = [&](const std::function<void(std::vector<char>*)>& change) {
-    std::vector<char> b = good;
-    change(&b);
-    put_bytes(victim, b);
-    const std::string e = error_of(d + "/s");
-    put_bytes(victim, good);
-    return e;
-  };
-  std::string e = broken([&](std::vector<char>* b) { put_le32(b, frag, 1); });
+  std::string e = vf.error([&](std::vector<char>* b) { put_le32(b, frag, 1); });
   EXPECT_NE(e.find(victim + ": the RLE fragment of frame 1"), std::string::npos) << e;
   EXPECT_NE(e.find("has 1 segments; BitsAllocated 16 with one sample per pixel needs 2 (PS3.5 G.2)"), std::string::npos) << e;
-  e = broken([&](std::vector<char>* b) { put_le32(b, frag + 8, uint32_t(length + 10)); });
+  e = vf.error([&](std::vector<char>* b) { put_le32(b, frag + 8, uint32_t(length + 10)); });
   EXPECT_NE(e.find("outside the fragment's"), std::string::npos) << e;
-  e = broken([&](std::vector<char>* b) { put_le32(b, frag + 8, uint32_t(length - 2)); });
+  e = vf.error([&](std::vector<char>* b) { put_le32(b, frag + 8, uint32_t(length - 2)); });
   EXPECT_NE(e.find("segment 2 is 2 bytes, fewer than the 8 that Rows x Columns = 480 bytes need"), std::string::npos) << e;
   // Segment 1 all no-op control bytes (-128): it codes nothing.
-  e = broken([&](std::vector<char>* b) {
+  e = vf.error([&](std::vector<char>* b) {
     for (size_t i = frag + 64; i < frag + le32(good, frag + 8); ++i) (*b)[i] = char(0x80);
   });
   EXPECT_NE(e.find(victim + ": RLE segment 1 (byte " + std::to_string(frag + 64)), std::string::npos) << e;
   EXPECT_NE(e.find("ends after 0 of its 480 bytes (Rows x Columns, PS3.5 G.3.2)"), std::string::npos) << e;
   // The pixel data not encapsulated, under the RLE transfer syntax.
-  e = broken([&](std::vector<char>* b) {
+  e = vf.error([&](std::vector<char>* b) {
     const char ts[] = "1.2.840.10008.1.2.1";  // explicit VR LE, same length padded with NUL
     const std::string rle = "1.2.840.10008.1.2.5";
     const auto it = std::search(b->begin(), b->end(), rle.begin(), rle.end());
@@ -557,26 +587,7 @@ TEST(Dicom, BrokenRleDataIsAnErrorNamingTheFileAndTheRule) {
   // data set to 0x80 or 0xFF: read or refused with an error naming the
   // file, never a crash.
   size_t refused = 0, read = 0;
-  for (size_t n = 0; n < good.size(); n += n + 24 < frag ? 13 : 1) {
-    put_bytes(victim, std::vector<char>(good.begin(), good.begin() + std::ptrdiff_t(n)));
-    e = error_of(d + "/s");
-    if (e.empty()) {
-      ++read;
-    } else {
-      ++refused;
-      EXPECT_NE(e.find(d + "/s"), std::string::npos) << e;
-    }
-  }
-  for (size_t i = frag - 24; i < good.size(); ++i)
-    for (const char x : {char(0x80), char(0xFF)}) {
-      e = broken([&](std::vector<char>* b) { (*b)[i] = x; });
-      if (e.empty()) {
-        ++read;
-      } else {
-        ++refused;
-        EXPECT_NE(e.find(d + "/s"), std::string::npos) << e;
-      }
-    }
+  vf.truncate_and_overwrite(frag - 24, frag - 24, good.size(), {char(0x80), char(0xFF)}, &refused, &read);
   EXPECT_GT(refused, good.size() - frag);
   std::printf("  %zu broken files refused, %zu read\n", refused, read);
   sh("rm -rf '" + d + "'");
@@ -638,7 +649,8 @@ TEST(Dicom, BrokenLosslessJpegIsAnErrorNamingTheFileAndTheRule) {
   write_series(v, d + "/u", "");
   ASSERT_TRUE(compress_series("dcmcjpeg +el +sv 4", d + "/u", d + "/s"));
   const std::string victim = d + "/s/IM00001";
-  const std::vector<char> good = file_bytes(victim);
+  const Victim vf{d + "/s", victim, file_bytes(victim)};
+  const std::vector<char>& good = vf.good;
   size_t length = 0;
   const size_t frag = first_fragment(good, &length);
   ASSERT_GT(frag, 0u);
@@ -653,43 +665,21 @@ TEST(Dicom, BrokenLosslessJpegIsAnErrorNamingTheFileAndTheRule) {
   ASSERT_GT(sof, 0u);
   ASSERT_GT(sos, 0u);
   ASSERT_GT(dht, 0u);
-  const auto broken = [&](const std::function<void(std::vector<char>*)>& change) {
-    std::vector<char> b = good;
-    change(&b);
-    put_bytes(victim, b);
-    const std::string e = error_of(d + "/s");
-    put_bytes(victim, good);
-    return e;
-  };
-  std::string e = broken([&](std::vector<char>* b) { (*b)[sof + 1] = char(0xC0); });
+  std::string e = vf.error([&](std::vector<char>* b) { (*b)[sof + 1] = char(0xC0); });
   EXPECT_NE(e.find(victim + ": JPEG (byte " + std::to_string(sof) + ") has frame header SOF0, not SOF3"), std::string::npos) << e;
-  e = broken([&](std::vector<char>* b) { (*b)[sof + 6] = 0; });  // Y (lines) 20 -> 0
+  e = vf.error([&](std::vector<char>* b) { (*b)[sof + 6] = 0; });  // Y (lines) 20 -> 0
   EXPECT_NE(e.find("but Columns x Rows is 24 x 20"), std::string::npos) << e;
   // SOS: FF DA, Ls (2 bytes), Ns, Cs, Td/Ta, Ss, Se, Ah/Al.
-  e = broken([&](std::vector<char>* b) { (*b)[sos + 7] = 0; });
+  e = vf.error([&](std::vector<char>* b) { (*b)[sos + 7] = 0; });
   EXPECT_NE(e.find("has predictor (Ss) 0, not 1..7 (T.81 Table H.1)"), std::string::npos) << e;
-  e = broken([&](std::vector<char>* b) { (*b)[sos + 6] = 0x30; });
+  e = vf.error([&](std::vector<char>* b) { (*b)[sos + 6] = 0x30; });
   EXPECT_NE(e.find("uses Huffman table 3, which no DHT segment defines"), std::string::npos) << e;
-  e = broken([&](std::vector<char>* b) { (*b)[frag + 1] = char(0xD9); });
+  e = vf.error([&](std::vector<char>* b) { (*b)[frag + 1] = char(0xD9); });
   EXPECT_NE(e.find("does not start with the SOI marker"), std::string::npos) << e;
   // Truncations (every one in the JPEG data) and every JPEG byte set to 0x00
   // or 0xFF: read or refused with an error naming the file, never a crash.
   size_t refused = 0, read = 0;
-  const auto count = [&](const std::string& m) {
-    if (m.empty()) {
-      ++read;
-    } else {
-      ++refused;
-      EXPECT_NE(m.find(d + "/s"), std::string::npos) << m;
-    }
-  };
-  for (size_t n = 0; n < good.size(); n += n + 24 < frag ? 13 : 1) {
-    put_bytes(victim, std::vector<char>(good.begin(), good.begin() + std::ptrdiff_t(n)));
-    count(error_of(d + "/s"));
-  }
-  for (size_t i = frag; i < frag + length; ++i)
-    for (const char x : {char(0x00), char(0xFF)}) count(broken([&](std::vector<char>* b) { (*b)[i] = x; }));
-  put_bytes(victim, good);
+  vf.truncate_and_overwrite(frag - 24, frag, frag + length, {char(0x00), char(0xFF)}, &refused, &read);
   EXPECT_GT(refused, length);
   std::printf("  %zu broken files refused, %zu read\n", refused, read);
   sh("rm -rf '" + d + "'");
