@@ -15,21 +15,27 @@ target_include_directories(isc_convert
 target_link_libraries(isc_convert PUBLIC isc PRIVATE TinyGLTF::TinyGLTF CGAL::CGAL nlohmann_json::nlohmann_json $<BUILD_INTERFACE:isc_warnings>)
 target_compile_options(isc_convert PRIVATE -ffp-contract=off)
 
-# Named commands: thin entry points onto the same code (converters/tools/<name>.cpp).
-file(GLOB ISC_CONVERT_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
-foreach(src ${ISC_CONVERT_TOOLS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE isc_convert CLI11::CLI11 nlohmann_json::nlohmann_json isc_warnings)
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/libisc/src ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# The command-line drivers, compiled once for the six named commands and
+# `isc convert` (tools/tool_drivers.h: CLI11 is header-only, so every file
+# that parses a command line compiles its parser again).
+add_library(isc_convert_tools STATIC tools/export_tool.cpp tools/import_tool.cpp tools/tool_specs.cpp)
+target_include_directories(isc_convert_tools
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools
+  PRIVATE ${CMAKE_SOURCE_DIR}/libisc/src ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(isc_convert_tools PUBLIC isc_convert PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json isc_warnings)
+
+# Named commands: thin entry points onto the drivers (converters/tools/<name>.cpp).
+foreach(name isc2gltf isc2obj isc2vrml obj2isc gltf2isc vrml2isc)
+  add_executable(${name} tools/${name}.cpp)
+  target_link_libraries(${name} PRIVATE isc_convert_tools isc_warnings)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
 
 # `isc decode -o x.glb|.gltf|.wrl` goes through the same exporters.
-# `isc convert IN OUT` dispatches to the named commands' drivers (tools/tool_specs.h).
+# `isc convert IN OUT` dispatches to the named commands' drivers (tools/tool_drivers.h).
 if(TARGET isc_cli)
-  target_link_libraries(isc_cli PRIVATE isc_convert nlohmann_json::nlohmann_json)
-  target_include_directories(isc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools ${CMAKE_SOURCE_DIR}/libisc/src)
+  target_link_libraries(isc_cli PRIVATE isc_convert_tools nlohmann_json::nlohmann_json)
+  target_include_directories(isc_cli PRIVATE ${CMAKE_SOURCE_DIR}/libisc/src)
   # `isc validate --topology`: the CGAL checks of src/validate/topology_check.h.
   target_include_directories(isc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_compile_definitions(isc_cli PRIVATE ISC_HAVE_CONVERT=1)

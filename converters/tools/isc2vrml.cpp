@@ -1,4 +1,4 @@
-// isc2vrml: thin entry point; the driver is export_tool.h, the spec tool_specs.h.
-#include "tool_specs.h"
+// isc2vrml: thin entry point; the driver is export_tool.cpp, the spec tool_specs.cpp.
+#include "tool_drivers.h"
 
 int main(int argc, char** argv) { return isc::convert::tool::run_export_tool(argc, argv, isc::convert::tool::isc2vrml_spec()); }

@@ -10,7 +10,7 @@
 #include "cli_common.h"
 #include "isc/isc.h"
 #ifdef ISC_HAVE_CONVERT
-#include "tool_specs.h"  // converters/tools: `isc convert`
+#include "tool_drivers.h"  // converters/tools: `isc convert`
 #endif
 
 namespace {

@@ -10,9 +10,6 @@
 // 0 ok, 1 usage (bad argument, wrong extension), 2 input (IN cannot be read
 // or decoded), 3 output (exists without --force, cannot be written),
 // 4 internal (a bug, out of memory).
-#ifndef ISC_CONVERT_TOOLS_EXPORT_TOOL_H
-#define ISC_CONVERT_TOOLS_EXPORT_TOOL_H
-
 #include <sys/stat.h>
 
 #include <cmath>
@@ -26,22 +23,11 @@
 
 #include "isc/convert/mesh_export.h"
 #include "isc/isc.h"
+#include "tool_drivers.h"
 
 namespace isc::convert::tool {
 
-enum ExitCode : int { kExitOk = 0, kExitUsage = 1, kExitInput = 2, kExitOutput = 3, kExitInternal = 4 };
-
-struct ToolSpec {
-  const char* name;                  // "isc2gltf"
-  const char* description;           // one line for --help
-  std::vector<ExportFormat> formats;  // the output formats this tool writes
-  const char* output_help;           // help text of OUT
-  bool embed_option = false;         // offers --embed (.gltf)
-  bool opacity_option = false;       // offers --opacity (glTF, VRML: materials)
-  bool up_option = false;            // offers --z-up (glTF)
-};
-
-inline int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
+int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
   const std::string tool = spec.name;
   auto print_error = [&](const std::string& message) {
     std::fflush(stdout);
@@ -176,4 +162,3 @@ inline int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
 
 }  // namespace isc::convert::tool
 
-#endif  // ISC_CONVERT_TOOLS_EXPORT_TOOL_H

@@ -17,9 +17,6 @@
 // or cannot be converted by the chosen method), 3 output (exists without
 // --force, cannot be written), 4 internal (a bug, out of memory).
 // --json prints the report as one JSON object on stdout instead of text.
-#ifndef ISC_CONVERT_TOOLS_IMPORT_TOOL_H
-#define ISC_CONVERT_TOOLS_IMPORT_TOOL_H
-
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -42,24 +39,16 @@
 #include "util/path.h"
 #include "isc/convert/mesh_to_isc.h"
 #include "isc/isc.h"
+#include "tool_drivers.h"
 #include "validate/topology_check.h"
 
 namespace isc::convert::tool {
 
-enum ImportExitCode : int { kImportOk = 0, kImportUsage = 1, kImportInput = 2, kImportOutput = 3, kImportInternal = 4 };
+namespace {
 
-struct ImportToolSpec {
-  const char* name;                     // "obj2isc"
-  const char* description;              // one line for --help
-  std::vector<std::string> extensions;  // accepted input extensions, lower case: {".obj"}
-  const char* input_help;               // help text of IN
-};
+std::string lower_ext(const std::string& path) { return isc::detail::lower_extension(path); }
 
-namespace import_detail {
-
-inline std::string lower_ext(const std::string& path) { return isc::detail::lower_extension(path); }
-
-inline const char* method_name(Method m) {
+const char* method_name(Method m) {
   switch (m) {
     case Method::Transcode: return "transcode";
     case Method::Resample: return "resample";
@@ -67,14 +56,14 @@ inline const char* method_name(Method m) {
   }
 }
 
-inline std::string num(double v) {
+std::string num(double v) {
   if (std::isinf(v)) return "inf";
   char b[32];
   std::snprintf(b, sizeof b, "%.6g", v);
   return b;
 }
 
-inline std::string triple(const std::array<double, 3>& v) {
+std::string triple(const std::array<double, 3>& v) {
   return "(" + num(v[0]) + ", " + num(v[1]) + ", " + num(v[2]) + ")";
 }
 
@@ -111,10 +100,9 @@ bool take_triple(const std::vector<T>& v, const char* option, std::optional<std:
   return true;
 }
 
-}  // namespace import_detail
+}  // namespace
 
-inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
-  using namespace import_detail;
+int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
   const std::string tool = spec.name;
   auto print_error = [&](const std::string& message) {
     std::fflush(stdout);
@@ -167,7 +155,7 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? kImportOk : kImportUsage;
+    return rc == 0 ? kExitOk : kExitUsage;
   }
 
   try {
@@ -176,7 +164,7 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
       std::string exts;
       for (const std::string& e : spec.extensions) exts += (exts.empty() ? "" : " or ") + e;
       print_error(input + ": " + tool + " reads " + exts + " files");
-      return kImportUsage;
+      return kExitUsage;
     }
     ToIscOptions options;
     options.method = method == "transcode" ? Method::Transcode : method == "resample" ? Method::Resample : Method::Auto;
@@ -185,7 +173,7 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
         !take_triple(spacing, "--grid-spacing", &options.grid.spacing, &bad) ||
         !take_triple(dims, "--grid-dims", &options.grid.dims, &bad)) {
       print_error(bad);
-      return kImportUsage;
+      return kExitUsage;
     }
     if (options.grid.origin)
       for (double v : *options.grid.origin)
@@ -206,14 +194,14 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
     }
     if (!bad.empty()) {
       print_error(bad);
-      return kImportUsage;
+      return kExitUsage;
     }
     options.tbits = tbits;
     if (!force) {  // fail before the (possibly long) conversion
       struct stat st;
       if (::lstat(output.c_str(), &st) == 0) {
         print_error(output + ": output exists; use --force to overwrite");
-        return kImportOutput;
+        return kExitOutput;
       }
     }
 
@@ -229,7 +217,7 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
       status.clear();
       const std::string msg = e.what();
       print_error(msg.find(input) == std::string::npos ? input + ": " + msg : msg);
-      return e.code() == ErrorCode::InvalidArgument ? kImportUsage : kImportInput;
+      return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitInput;
     }
     std::optional<ReorientResult> reoriented;
     if (reorient) {
@@ -249,7 +237,7 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
       status.clear();
       const std::string msg = e.what();
       print_error(msg.find(input) == std::string::npos ? input + ": " + msg : msg);
-      return e.code() == ErrorCode::InvalidArgument ? kImportUsage : kImportInput;
+      return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitInput;
     }
     const auto t2 = Clock::now();
     status.show("writing " + output + " ...");
@@ -261,7 +249,7 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
       status.clear();
       const std::string msg = e.what();
       print_error(msg.find(output) == std::string::npos ? output + ": " + msg : msg);
-      return e.code() == ErrorCode::InvalidArgument ? kImportUsage : kImportOutput;
+      return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitOutput;
     }
     const auto t3 = Clock::now();
     status.clear();
@@ -337,16 +325,15 @@ inline int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
       std::printf("time: import %.2f s, convert %.2f s, write %.2f s\n", seconds(t0, t1), seconds(t1, t2),
                   seconds(t2, t3));
     }
-    return kImportOk;
+    return kExitOk;
   } catch (const std::bad_alloc&) {
     print_error("out of memory");
-    return kImportInternal;
+    return kExitInternal;
   } catch (const std::exception& e) {
     print_error(std::string("internal error: ") + e.what());
-    return kImportInternal;
+    return kExitInternal;
   }
 }
 
 }  // namespace isc::convert::tool
 
-#endif  // ISC_CONVERT_TOOLS_IMPORT_TOOL_H

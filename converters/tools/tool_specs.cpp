@@ -1,47 +1,44 @@
 // The six named converter commands and `isc convert`, which picks one of them
 // by the file extensions: one table, so the named commands and `isc convert`
 // cannot drift apart.
-#ifndef ISC_CONVERT_TOOLS_TOOL_SPECS_H
-#define ISC_CONVERT_TOOLS_TOOL_SPECS_H
-
+#include <cstdio>
 #include <string>
+#include <vector>
 
-#include "export_tool.h"
-#include "import_tool.h"
+#include "tool_drivers.h"
+#include "util/path.h"
 
 namespace isc::convert::tool {
 
-inline ToolSpec isc2gltf_spec() {
+ToolSpec isc2gltf_spec() {
   return {"isc2gltf", "isc2gltf: write the isosurfaces of an .isc file as glTF 2.0 (one mesh and node per surface)",
           {ExportFormat::Glb, ExportFormat::Gltf}, "Output .glb (binary) or .gltf (JSON with NAME.bin, or --embed)",
           /*embed_option=*/true, /*opacity_option=*/true, /*up_option=*/true};
 }
-inline ToolSpec isc2obj_spec() {
+ToolSpec isc2obj_spec() {
   return {"isc2obj", "isc2obj: write the isosurfaces of an .isc file as Wavefront OBJ", {ExportFormat::Obj},
           "Output .obj", /*embed_option=*/false};
 }
-inline ToolSpec isc2vrml_spec() {
+ToolSpec isc2vrml_spec() {
   return {"isc2vrml", "isc2vrml: write the isosurfaces of an .isc file as VRML97", {ExportFormat::Vrml},
           "Output .wrl", /*embed_option=*/false, /*opacity_option=*/true, /*up_option=*/false};
 }
-inline ImportToolSpec obj2isc_spec() {
+ImportToolSpec obj2isc_spec() {
   return {"obj2isc", "obj2isc: convert a Wavefront OBJ mesh into an .isc file", {".obj"}, "Input .obj file"};
 }
-inline ImportToolSpec gltf2isc_spec() {
+ImportToolSpec gltf2isc_spec() {
   return {"gltf2isc", "gltf2isc: convert the meshes of a glTF 2.0 scene into an .isc file", {".gltf", ".glb"},
           "Input .gltf or .glb file"};
 }
-inline ImportToolSpec vrml2isc_spec() {
+ImportToolSpec vrml2isc_spec() {
   return {"vrml2isc", "vrml2isc: convert the IndexedFaceSets of a VRML97 world into an .isc file", {".wrl", ".vrml"},
           "Input .wrl or .vrml file"};
 }
 
-// `isc convert IN OUT [options]`: argv[0] is "convert". .isc input -> the
-// exporter of OUT's extension; mesh input -> the importer of IN's extension.
-inline int run_convert(int argc, char** argv) {
+int run_convert(int argc, char** argv) {
   // IN and OUT are the first two arguments with a mesh or .isc extension, so
   // that options may come first (their values, numbers and words, have none).
-  auto ext = [](const std::string& p) { return import_detail::lower_ext(p); };
+  auto ext = [](const std::string& p) { return isc::detail::lower_extension(p); };
   std::vector<std::string> pos;
   for (int i = 1; i < argc; ++i) {
     const std::string e = ext(argv[i]);
@@ -70,5 +67,3 @@ inline int run_convert(int argc, char** argv) {
 }
 
 }  // namespace isc::convert::tool
-
-#endif
