@@ -131,7 +131,7 @@ struct InfoArgs {
 int run_info(const InfoArgs& args);
 
 struct ValidateArgs {
-  std::string input;
+  std::vector<std::string> inputs;  // one or more .isc files, each checked on its own
   bool json = false, topology = false, quiet = false;
   int surface = -1;  // -1: all
 };

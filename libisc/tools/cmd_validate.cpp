@@ -2,8 +2,11 @@
 // decoding every surface, §10-§11; the library raises one isc::ErrorCode per
 // rule, §12), then with --topology the decoded meshes checked with CGAL
 // (converters/src/validate/topology_check.h). Report and JSON keys: README.md.
+// Several inputs are checked one after the other, each on its own; the exit
+// code is the worst over them.
 // Exit codes: 0 valid, 2 a structural rule is broken (the file is not valid),
-// 5 a topology check failed, 1 usage (also --topology without the converters).
+// 5 a topology check failed, 1 usage (also --topology without the converters,
+// --surface with several inputs).
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -205,18 +208,16 @@ void print_topology(const SurfaceResult& s) {
 
 }  // namespace
 
-int run_validate(const ValidateArgs& a) {
-#ifndef ISC_HAVE_CONVERT
-  if (a.topology) {
-    usage_error("--topology needs the converters (CGAL): this isc was built without them "
-                "(configure with -DISC_BUILD_CONVERTERS=ON)");
-  }
-#endif
+namespace {
+
+// One input: its report (text on stdout, or its JSON object in *json), its
+// first failure on stderr, and its exit code.
+int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
   std::vector<Failure> failures;
   std::optional<isc::Error> read_error;
   File file;
   try {
-    file = read_file(a.input);
+    file = read_file(input);
   } catch (const isc::Error& e) {
     read_error = e;
     failures.push_back({std::nullopt, "read", error_code_name(e.code()), e.what()});
@@ -226,7 +227,7 @@ int run_validate(const ValidateArgs& a) {
   if (!read_error) {
     const size_t count = file.surfaces.size();
     if (a.surface >= 0 && static_cast<size_t>(a.surface) >= count) {
-      usage_error(format("--surface %d: %s has %zu surface%s", a.surface, a.input.c_str(), count, count == 1 ? "" : "s"));
+      usage_error(format("--surface %d: %s has %zu surface%s", a.surface, input.c_str(), count, count == 1 ? "" : "s"));
     }
     Progress progress(a.quiet || a.json);
     for (size_t i = 0; i < count; ++i) {
@@ -269,8 +270,8 @@ int run_validate(const ValidateArgs& a) {
   const bool valid = failures.empty();
 
   if (a.json) {
-    Json j;
-    j["file"] = a.input;
+    Json& j = *json;
+    j["file"] = input;
     j["valid"] = valid;
     j["structure_valid"] = structural_ok;
     j["topology_checked"] = a.topology;
@@ -307,9 +308,8 @@ int run_validate(const ValidateArgs& a) {
       fj.push_back(x);
     }
     j["failures"] = fj;
-    std::printf("%s\n", j.dump(2, ' ', false, Json::error_handler_t::replace).c_str());
   } else if (!a.quiet) {
-    std::printf("file %s\n", sanitize_text(a.input).c_str());
+    std::printf("file %s\n", sanitize_text(input).c_str());
     if (read_error) {
       std::printf("read       FAIL %s: %s\n", error_code_name(read_error->code()), sanitize_text(read_error->what()).c_str());
     } else {
@@ -346,12 +346,53 @@ int run_validate(const ValidateArgs& a) {
     // The library's messages name the file, the field or offset and the rule (§N); the check and the
     // error code name follow in brackets.
     const std::string where = f.surface && f.error.empty() ? format("surface %zu: ", *f.surface) : std::string();
-    std::fprintf(stderr, "isc: error: %s [%s%s%s]%s\n", with_path(a.input, where + f.message).c_str(), f.check.c_str(),
+    std::fprintf(stderr, "isc: error: %s [%s%s%s]%s\n", with_path(input, where + f.message).c_str(), f.check.c_str(),
                  f.error.empty() ? "" : ": ", f.error.c_str(),
                  failures.size() > 1 ? format(" (and %zu more failures)", failures.size() - 1).c_str() : "");
   }
   if (!structural_ok) return kExitInput;
   if (!valid) return kExitCheck;
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_validate(const ValidateArgs& a) {
+#ifndef ISC_HAVE_CONVERT
+  if (a.topology) {
+    usage_error("--topology needs the converters (CGAL): this isc was built without them "
+                "(configure with -DISC_BUILD_CONVERTERS=ON)");
+  }
+#endif
+  if (a.surface >= 0 && a.inputs.size() > 1) {
+    usage_error(format("--surface %d applies to one input; %zu were given", a.surface, a.inputs.size()));
+  }
+  // Every input is checked, whatever the others give. The exit code is the
+  // worst over the inputs: 2 when any breaks a structural rule, else 5 when
+  // any fails a topology check.
+  Json reports = Json::array();
+  size_t invalid = 0, check_failed = 0;
+  for (size_t k = 0; k < a.inputs.size(); ++k) {
+    if (k > 0 && !a.json && !a.quiet) std::printf("\n");
+    Json j;
+    const int rc = validate_file(a.inputs[k], a, &j);
+    if (a.json) reports.push_back(std::move(j));
+    invalid += rc == kExitInput;
+    check_failed += rc == kExitCheck;
+  }
+  if (a.json) {
+    // One input: its object; several: an array of their objects, in the order given.
+    const Json& out = a.inputs.size() == 1 ? reports[0] : reports;
+    std::printf("%s\n", out.dump(2, ' ', false, Json::error_handler_t::replace).c_str());
+  } else if (!a.quiet && a.inputs.size() > 1) {
+    const size_t n = a.inputs.size();
+    std::printf("\nsummary    %zu files: %zu valid, %zu invalid (a structural rule broken)%s\n", n,
+                n - invalid - check_failed, invalid,
+                a.topology ? format(", %zu failing a topology check", check_failed).c_str() : "");
+  }
+  std::fflush(stdout);
+  if (invalid) return kExitInput;
+  if (check_failed) return kExitCheck;
   return kExitOk;
 }
 

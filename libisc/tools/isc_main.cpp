@@ -116,12 +116,14 @@ int main(int argc, char** argv) {
   ValidateArgs val;
   CLI::App* validate = app.add_subcommand(
       "validate", "Check every rule of the spec (read + decode every surface); --topology: the meshes with CGAL");
-  validate->add_option("input", val.input, "Input .isc file")->required();
-  validate->add_flag("--json", val.json, "Print the report as one JSON object (keys: README.md)");
+  validate->add_option("input", val.inputs, "Input .isc files (each is checked; the exit code is the worst)")
+      ->required();
+  validate->add_flag("--json", val.json,
+                     "Print the report as one JSON object (keys: README.md); several inputs: an array of them");
   validate->add_flag("--topology", val.topology,
                      "Also check the decoded meshes with CGAL: closed, manifold, oriented, volume, components, "
                      "orientation re-derived");
-  validate->add_option("--surface", val.surface, "Check only surface N (0-based)")
+  validate->add_option("--surface", val.surface, "Check only surface N (0-based; one input only)")
       ->check(CLI::NonNegativeNumber)
       ->type_name("N");
   validate->add_flag("-q,--quiet", val.quiet, "Print nothing but errors (the exit code tells)");

@@ -1,6 +1,7 @@
-// `isc validate FILE [--json] [--topology] [--surface N]` (README.md): every
+// `isc validate FILE... [--json] [--topology] [--surface N]` (README.md): every
 // conformance vector (valid ones pass, invalid ones fail naming the manifest's
-// rule), the JSON report's keys, exit codes, and the "done when": the
+// rule; all in one run, as a user checks a folder), several inputs, the JSON
+// report's keys, exit codes, and the "done when": the
 // decoded isosurfaces of the real volumes are closed, manifold and
 // consistently oriented, and CGAL's re-derived orientation agrees.
 #include <gtest/gtest.h>
@@ -40,45 +41,101 @@ class Validate : public ::testing::Test {
   std::string dir_;
 };
 
-TEST_F(Validate, ValidVectorsPass) {
-  size_t count = 0;
+// The vectors of the manifest, valid or invalid, and their paths.
+std::vector<Json> vectors(bool valid) {
+  std::vector<Json> out;
   const Json m = manifest();
-  for (const Json& v : m["vectors"]) {
-    if (!v["valid"].get<bool>()) continue;
-    ++count;
+  for (const Json& v : m["vectors"])
+    if (v["valid"].get<bool>() == valid) out.push_back(v);
+  return out;
+}
+
+std::vector<std::string> validate_args(const std::vector<Json>& vs, std::vector<std::string> options) {
+  std::vector<std::string> args = {"validate"};
+  for (const Json& v : vs) args.push_back(vector_path(v));
+  args.insert(args.end(), options.begin(), options.end());
+  return args;
+}
+
+// The text report of several inputs: one section per input, each starting
+// "file PATH", in the order given, then the summary line.
+std::vector<std::string> sections(const std::string& out) {
+  std::vector<std::string> s;
+  size_t at = out.rfind("file ", 0) == 0 ? 0 : out.find("\nfile ");
+  while (at != std::string::npos) {
+    const size_t begin = out[at] == '\n' ? at + 1 : at;
+    const size_t next = out.find("\nfile ", begin);
+    s.push_back(out.substr(begin, next == std::string::npos ? std::string::npos : next - begin));
+    at = next;
+  }
+  return s;
+}
+
+// The stderr line of one input's first failure: "isc: error: MESSAGE [CHECK: ERROR]".
+std::string error_line(const std::string& err, const std::string& file) {
+  std::istringstream in(err);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("isc: error: " + file + ":", 0) == 0) return line;
+  return "";
+}
+
+// All valid vectors in one run (each is checked on its own, README.md), as
+// text and as JSON.
+TEST_F(Validate, ValidVectorsPass) {
+  const std::vector<Json> vs = vectors(true);
+  ASSERT_GT(vs.size(), 40u);
+  const RunResult text = isc(validate_args(vs, {}));
+  EXPECT_EQ(text.rc, 0) << text.out << text.err;
+  EXPECT_EQ(text.err, "");
+  const std::vector<std::string> sec = sections(text.out);
+  ASSERT_EQ(sec.size(), vs.size()) << text.out;
+  for (size_t k = 0; k < vs.size(); ++k) {
+    EXPECT_EQ(sec[k].rfind("file " + vector_path(vs[k]) + "\n", 0), 0u) << sec[k];
+    EXPECT_NE(sec[k].find("result     VALID"), std::string::npos) << sec[k];
+  }
+  EXPECT_NE(text.out.find("summary    " + std::to_string(vs.size()) + " files: " + std::to_string(vs.size()) + " valid, 0 invalid"), std::string::npos)
+      << text.out;
+
+  const RunResult r = isc(validate_args(vs, {"--json"}));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const Json all = Json::parse(r.out);
+  ASSERT_TRUE(all.is_array());
+  ASSERT_EQ(all.size(), vs.size());
+  for (size_t k = 0; k < vs.size(); ++k) {
+    const Json& v = vs[k];
+    const Json& j = all[k];
     const std::string file = vector_path(v);
-    const RunResult text = isc({"validate", file});
-    EXPECT_EQ(text.rc, 0) << file << "\n" << text.out << text.err;
-    EXPECT_NE(text.out.find("result     VALID"), std::string::npos) << text.out;
-    const RunResult r = isc({"validate", file, "--json"});
-    ASSERT_EQ(r.rc, 0) << file << "\n" << r.err;
-    const Json j = Json::parse(r.out);
-    EXPECT_TRUE(j["valid"].get<bool>());
-    EXPECT_TRUE(j["failures"].empty());
+    EXPECT_EQ(j["file"], file);
+    EXPECT_TRUE(j["valid"].get<bool>()) << file;
+    EXPECT_TRUE(j["failures"].empty()) << file;
     ASSERT_EQ(j["surfaces"].size(), v["surfaces"].size()) << file;
     for (size_t i = 0; i < j["surfaces"].size(); ++i) {
       EXPECT_EQ(j["surfaces"][i]["vertices"], v["surfaces"][i]["vertices"]) << file << " surface " << i;
       EXPECT_EQ(j["surfaces"][i]["triangles"], v["surfaces"][i]["triangles"]) << file << " surface " << i;
     }
   }
-  EXPECT_GT(count, 40u);
 }
 
+// All invalid vectors in one run: each fails with the manifest's rule, in
+// its JSON object, its text section and its own stderr line.
 TEST_F(Validate, InvalidVectorsFailNamingTheRule) {
-  size_t count = 0;
-  const Json m = manifest();
-  for (const Json& v : m["vectors"]) {
-    if (v["valid"].get<bool>()) continue;
-    ++count;
+  const std::vector<Json> vs = vectors(false);
+  ASSERT_GT(vs.size(), 100u);
+  const RunResult r = isc(validate_args(vs, {"--json"}));
+  EXPECT_EQ(r.rc, 2) << "the files break structural rules";
+  const Json all = Json::parse(r.out);
+  ASSERT_TRUE(all.is_array());
+  ASSERT_EQ(all.size(), vs.size());
+  for (size_t k = 0; k < vs.size(); ++k) {
+    const Json& v = vs[k];
+    const Json& j = all[k];
     const std::string file = vector_path(v);
     const std::string error = v["error"].get<std::string>();
-    const RunResult r = isc({"validate", file, "--json"});
-    EXPECT_EQ(r.rc, 2) << file << ": the file breaks a structural rule";
+    EXPECT_EQ(j["file"], file);
     // stderr: the library's message (naming the file and the §) and [check: ErrorName].
-    EXPECT_NE(r.err.find("isc: error: "), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find(": " + error + "]"), std::string::npos) << file << ": " << r.err;
-    EXPECT_NE(r.err.find("§"), std::string::npos) << file << ": " << r.err;
-    const Json j = Json::parse(r.out);
+    const std::string line = error_line(r.err, file);
+    EXPECT_NE(line.find(": " + error + "]"), std::string::npos) << file << ": " << r.err;
+    EXPECT_NE(line.find("§"), std::string::npos) << file << ": " << line;
     EXPECT_FALSE(j["valid"].get<bool>());
     EXPECT_FALSE(j["structure_valid"].get<bool>());
     ASSERT_FALSE(j["failures"].empty()) << file;
@@ -100,13 +157,63 @@ TEST_F(Validate, InvalidVectorsFailNamingTheRule) {
       EXPECT_EQ(j["surfaces"][s]["error"]["code"], error);
       for (size_t i = 0; i < s; ++i) EXPECT_TRUE(j["surfaces"][i]["decoded"].get<bool>()) << file << " surface " << i;
     }
-    // The readable report names the rule too.
-    const RunResult t = isc({"validate", file});
-    EXPECT_EQ(t.rc, 2);
-    EXPECT_NE(t.out.find("INVALID"), std::string::npos) << t.out;
-    EXPECT_NE(t.out.find(error), std::string::npos) << t.out;
   }
-  EXPECT_GT(count, 100u);
+  // The readable report names the rule too, in each file's section.
+  const RunResult t = isc(validate_args(vs, {}));
+  EXPECT_EQ(t.rc, 2);
+  const std::vector<std::string> sec = sections(t.out);
+  ASSERT_EQ(sec.size(), vs.size()) << t.out;
+  for (size_t k = 0; k < vs.size(); ++k) {
+    EXPECT_EQ(sec[k].rfind("file " + vector_path(vs[k]) + "\n", 0), 0u) << sec[k];
+    EXPECT_NE(sec[k].find("result     INVALID"), std::string::npos) << sec[k];
+    EXPECT_NE(sec[k].find(vs[k]["error"].get<std::string>()), std::string::npos) << sec[k];
+  }
+  EXPECT_NE(t.out.find("summary    " + std::to_string(vs.size()) + " files: 0 valid, " + std::to_string(vs.size()) + " invalid"),
+            std::string::npos)
+      << t.out;
+}
+
+// One input gives its object, as it always did; valid and invalid inputs
+// mixed give the worst exit code, every file's report, and one stderr line
+// per failing file; --surface applies to one input only.
+TEST_F(Validate, SeveralInputs) {
+  const std::string good = std::string(ISC_SOURCE_DIR) + "/conformance/valid/multi_surface.isc";
+  const std::string bad = std::string(ISC_SOURCE_DIR) + "/conformance/invalid/chunk_crc.isc";
+  const std::string missing = dir_ + "/missing.isc";
+  const RunResult one = isc({"validate", good, "--json"});
+  ASSERT_EQ(one.rc, 0) << one.err;
+  EXPECT_TRUE(Json::parse(one.out).is_object());
+  const RunResult single_array = isc({"validate", good, good, "--json"});
+  ASSERT_EQ(single_array.rc, 0) << single_array.err;
+  const Json two = Json::parse(single_array.out);
+  ASSERT_TRUE(two.is_array());
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0], two[1]);
+  EXPECT_EQ(two[0], Json::parse(one.out));
+
+  const RunResult mixed = isc({"validate", bad, good, missing});
+  EXPECT_EQ(mixed.rc, 2) << "one broken file makes the run fail, whatever its position";
+  const std::vector<std::string> sec = sections(mixed.out);
+  ASSERT_EQ(sec.size(), 3u) << mixed.out;
+  EXPECT_NE(sec[0].find("result     INVALID"), std::string::npos) << sec[0];
+  EXPECT_NE(sec[1].find("result     VALID"), std::string::npos) << sec[1];
+  EXPECT_NE(sec[2].find("result     INVALID"), std::string::npos) << sec[2];
+  EXPECT_NE(mixed.out.find("summary    3 files: 1 valid, 2 invalid"), std::string::npos) << mixed.out;
+  EXPECT_NE(error_line(mixed.err, bad).find("[read: ChunkCrc]"), std::string::npos) << mixed.err;
+  EXPECT_NE(error_line(mixed.err, missing).find("[read: Io]"), std::string::npos) << mixed.err;
+  EXPECT_EQ(error_line(mixed.err, good), "") << mixed.err;
+  EXPECT_EQ(isc({"validate", good, bad}).rc, 2);
+  EXPECT_EQ(isc({"validate", good, good}).rc, 0);
+
+  const RunResult quiet = isc({"validate", good, bad, "--quiet"});
+  EXPECT_EQ(quiet.rc, 2);
+  EXPECT_EQ(quiet.out, "");
+  EXPECT_NE(error_line(quiet.err, bad), "") << quiet.err;
+
+  const RunResult surface = isc({"validate", good, good, "--surface", "0"});
+  EXPECT_EQ(surface.rc, 1);
+  EXPECT_NE(surface.err.find("--surface 0 applies to one input; 2 were given"), std::string::npos) << surface.err;
+  EXPECT_EQ(surface.out, "");
 }
 
 TEST_F(Validate, JsonKeys) {
@@ -166,13 +273,15 @@ const std::vector<std::string> kTopologyKeys = {
 // triangles, CGAL's orientation agrees.
 TEST_F(Validate, TopologyOfValidVectors) {
   size_t checked = 0;
-  const Json m = manifest();
-  for (const Json& v : m["vectors"]) {
-    if (!v["valid"].get<bool>()) continue;
-    const std::string file = vector_path(v);
-    const RunResult r = isc({"validate", file, "--topology", "--json"});
-    ASSERT_EQ(r.rc, 0) << file << "\n" << r.err;
-    const Json j = Json::parse(r.out);
+  const std::vector<Json> vs = vectors(true);
+  const RunResult r = isc(validate_args(vs, {"--topology", "--json"}));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const Json all = Json::parse(r.out);
+  ASSERT_EQ(all.size(), vs.size());
+  for (size_t k = 0; k < vs.size(); ++k) {
+    const std::string file = vector_path(vs[k]);
+    const Json& j = all[k];
+    EXPECT_EQ(j["file"], file);
     EXPECT_TRUE(j["valid"].get<bool>()) << file;
     EXPECT_TRUE(j["topology_checked"].get<bool>());
     for (const Json& s : j["surfaces"]) {
