@@ -7,7 +7,7 @@ for the tests of libisc's DICOM reader (tests/converters/test_dicom.cpp).
       [--step SX,SY,SZ] [--syntax explicit|implicit|big|rle] [--slope S] [--intercept I]
       [--per-slice-slope] [--bits-stored B] [--garbage-high-bits] [--drop K]
       [--duplicate K] [--uid UID] [--modality CT] [--description TEXT]
-      [--compressed] [--reverse-names]
+      [--compressed [--compressed-syntax UID]] [--reverse-names]
 
 RAW holds X*Y*Z voxels, x fastest, little endian. Slice k (z = k) goes to a
 file whose name does not follow k (shuffled), at ImagePositionPatient origin +
@@ -15,6 +15,8 @@ k * step, where step defaults to DZ times the normal row x column.
 PixelSpacing is DR\\DC (between rows, between columns), DICOM's order.
 --syntax rle compresses the pixels with pydicom's own RLE Lossless encoder
 (PS3.5 Annex G), the data set in explicit VR little endian.
+--compressed encapsulates the raw samples under a compressed transfer syntax
+(JPEG-LS lossless, or --compressed-syntax UID): not a real stream of it.
 """
 import argparse
 import os
@@ -107,6 +109,7 @@ def main():
     ap.add_argument("--modality", default="CT")
     ap.add_argument("--description", default="libisc test series")
     ap.add_argument("--compressed", action="store_true")
+    ap.add_argument("--compressed-syntax", default=JPEG_LS_LOSSLESS)
     ap.add_argument("--multiframe", action="store_true",
                     help="one enhanced MR file, frames in shuffled order, geometry in functional groups")
     a = ap.parse_args()
@@ -141,7 +144,7 @@ def main():
             continue
         sop_uid = "%s.3.%d" % (series_uid, k) if a.uid else generate_uid()
         name = os.path.join(a.out, "IM%05d" % order[k])
-        ds = new_file(a, name, CT_IMAGE, sop_uid, JPEG_LS_LOSSLESS if a.compressed else SYNTAX[a.syntax], uids,
+        ds = new_file(a, name, CT_IMAGE, sop_uid, a.compressed_syntax if a.compressed else SYNTAX[a.syntax], uids,
                       a.modality)
         ds.InstanceNumber = order[k] + 1  # not the slice order either
         # A sequence before the image attributes, as scanners write them.
@@ -170,8 +173,8 @@ def main():
             junk = np.array(0x5 << stored, dtype=u.dtype) & ~mask
             u[...] = (u & mask) | junk
         if a.compressed:
-            # Not real JPEG-LS: the reader must refuse the transfer syntax
-            # before it looks at the fragments.
+            # Not a real stream of the syntax: the reader must refuse the
+            # syntax, or the stream, naming the file.
             ds.PixelData = pydicom.encaps.encapsulate([pixels.tobytes()])
             ds["PixelData"].is_undefined_length = True
             ds["PixelData"].VR = "OB"

@@ -243,10 +243,16 @@ TEST(Dicom, BrokenSeriesAreRefusedNamingTheFileAndTheRule) {
   pick.series_uid = "9.9";
   EXPECT_NE(error_of(d + "/two", pick).find("no series with SeriesInstanceUID 9.9"), std::string::npos);
 
+  // A transfer syntax that is not read (lossy baseline JPEG): named, with the way out.
+  write_series(v, d + "/jpeg", "--compressed --compressed-syntax 1.2.840.10008.1.2.4.50");
+  e = error_of(d + "/jpeg");
+  EXPECT_NE(e.find("TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.4.50"), std::string::npos) << e;
+  EXPECT_NE(e.find("gdcmconv --raw"), std::string::npos) << e;
+  // Raw samples under the JPEG-LS transfer syntax: not a JPEG-LS stream.
   write_series(v, d + "/jls", "--compressed");
   e = error_of(d + "/jls");
-  EXPECT_NE(e.find("TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.4.80"), std::string::npos) << e;
-  EXPECT_NE(e.find("gdcmconv --raw"), std::string::npos) << e;
+  EXPECT_NE(e.find("(JPEG-LS, byte "), std::string::npos) << e;
+  EXPECT_NE(e.find("(CharLS)"), std::string::npos) << e;
 
   // A file cut short inside its pixel data, among the others: named, with the byte count.
   write_series(v, d + "/cut", "");
@@ -682,6 +688,122 @@ TEST(Dicom, BrokenLosslessJpegIsAnErrorNamingTheFileAndTheRule) {
   vf.truncate_and_overwrite(frag - 24, frag, frag + length, {char(0x00), char(0xFF)}, &refused, &read);
   EXPECT_GT(refused, length);
   std::printf("  %zu broken files refused, %zu read\n", refused, read);
+  sh("rm -rf '" + d + "'");
+}
+
+// JPEG-LS (ISO/IEC 14495-1) and JPEG 2000 (ISO/IEC 15444-1) as DCMTK's and
+// GDCM's encoders write them: lossless, the same voxels as the uncompressed
+// series (8 and 12-in-16 bits with junk high bits, an enhanced multi-frame
+// file); near-lossless JPEG-LS within its NEAR; lossy JPEG 2000 read.
+TEST(Dicom, JpegLsAndJpeg2000SeriesReadLikeTheirUncompressedSeries) {
+  REQUIRE_INPUTS();
+  if (sh("command -v dcmcjpls > /dev/null && command -v gdcmconv > /dev/null") != 0)
+    GTEST_SKIP() << "dcmcjpls (Debian dcmtk) or gdcmconv (libgdcm-tools) is absent";
+  const std::string d = tmpdir();
+  const isc::Volume v8 = ch2_part(75, 3);
+  const isc::Volume v16 = ch2_part(70, 3, isc::VoxelType::I16, 13, -1500);
+  write_series(v8, d + "/u8", "");
+  write_series(v16, d + "/i16", "--bits-stored 12 --garbage-high-bits --slope 2 --intercept -1024");
+  const isc::Volume plain8 = isc::convert::read_dicom_series(d + "/u8");
+  const isc::Volume plain16 = isc::convert::read_dicom_series(d + "/i16");
+  ASSERT_TRUE(plain8.data == v8.data);
+  const std::vector<std::pair<std::string, std::string>> tools = {
+      {"dcmcjpls", "DCMTK JPEG-LS"}, {"gdcmconv --jpegls", "GDCM JPEG-LS"}, {"gdcmconv --j2k", "GDCM JPEG 2000"}};
+  for (size_t n = 0; n < tools.size(); ++n) {
+    const std::string& t = tools[n].first;
+    const std::string& what = tools[n].second;
+    ASSERT_TRUE(compress_series(t, d + "/u8", d + "/u8_" + std::to_string(n))) << what;
+    ASSERT_TRUE(compress_series(t, d + "/i16", d + "/i16_" + std::to_string(n))) << what;
+    EXPECT_TRUE(isc::convert::read_dicom_series(d + "/u8_" + std::to_string(n)).data == plain8.data) << what;
+    const isc::Volume c16 = isc::convert::read_dicom_series(d + "/i16_" + std::to_string(n));
+    EXPECT_TRUE(c16.data == plain16.data) << what;
+    EXPECT_EQ(c16.scale_slope, 2) << what;
+    EXPECT_EQ(c16.scale_inter, -1024) << what;
+  }
+  // An enhanced multi-frame file: one fragment per frame.
+  write_series(v16, d + "/mf", "--multiframe");
+  ASSERT_TRUE(compress_series("dcmcjpls", d + "/mf", d + "/mf_jls"));
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/mf_jls").data == v16.data) << "multi-frame JPEG-LS";
+  ASSERT_TRUE(compress_series("gdcmconv --j2k", d + "/mf", d + "/mf_j2k"));
+  EXPECT_TRUE(isc::convert::read_dicom_series(d + "/mf_j2k").data == v16.data) << "multi-frame JPEG 2000";
+  // Near-lossless JPEG-LS (transfer syntax .81), NEAR = 3: every voxel within 3.
+  ASSERT_TRUE(compress_series("dcmcjpls +en +md 3", d + "/u8", d + "/u8_near"));
+  const isc::Volume near = isc::convert::read_dicom_series(d + "/u8_near");
+  ASSERT_EQ(near.data.size(), plain8.data.size());
+  int worst = 0;
+  size_t changed = 0;
+  for (size_t i = 0; i < near.data.size(); ++i) {
+    worst = std::max(worst, std::abs(int(near.data[i]) - int(plain8.data[i])));
+    changed += near.data[i] != plain8.data[i];
+  }
+  EXPECT_LE(worst, 3) << "near-lossless JPEG-LS, NEAR 3";
+  EXPECT_GT(changed, 0u) << "NEAR 3 changes some voxels";
+  // Lossy JPEG 2000 (.91, the 9-7 wavelet): read, close to the voxels.
+  ASSERT_TRUE(compress_series("gdcmconv --j2k --lossy -q 40", d + "/u8", d + "/u8_lossy"));
+  const isc::Volume lossy = isc::convert::read_dicom_series(d + "/u8_lossy");
+  ASSERT_EQ(lossy.data.size(), plain8.data.size());
+  double sum = 0;
+  for (size_t i = 0; i < lossy.data.size(); ++i) sum += std::abs(int(lossy.data[i]) - int(plain8.data[i]));
+  EXPECT_LT(sum / double(lossy.data.size()), 4.0) << "lossy JPEG 2000 at 40 dB PSNR";
+  sh("rm -rf '" + d + "'");
+}
+
+// A fragment's first byte pair m0 m1 at or after `from`, or 0.
+size_t find_marker(const std::vector<char>& b, size_t from, size_t end, uint8_t m0, uint8_t m1) {
+  for (size_t i = from; i + 1 < end; ++i)
+    if (uint8_t(b[i]) == m0 && uint8_t(b[i + 1]) == m1) return i;
+  return 0;
+}
+
+TEST(Dicom, BrokenJpegLsAndJpeg2000AreErrorsNamingTheFileAndTheRule) {
+  REQUIRE_INPUTS();
+  if (sh("command -v dcmcjpls > /dev/null && command -v gdcmconv > /dev/null") != 0)
+    GTEST_SKIP() << "dcmcjpls (Debian dcmtk) or gdcmconv (libgdcm-tools) is absent";
+  const std::string d = tmpdir();
+  const isc::Volume v = crop(ch2_part(80, 2, isc::VoxelType::I16, 7, -300), 60, 70, 24, 20);
+  write_series(v, d + "/u", "");
+  struct Case {
+    const char* tool;
+    const char* codec;
+    uint8_t m0, m1;  // the frame header marker: JPEG-LS SOF55, JPEG 2000 SIZ
+    size_t y_at;     // the offset of the number of rows from it
+  };
+  // SOF55: FF F7, Lf (2), P (1), Y (2). SIZ: FF 51, Lsiz, Rsiz, Xsiz (4), Ysiz (4).
+  for (const Case& c : {Case{"dcmcjpls", "JPEG-LS", 0xFF, 0xF7, 5}, Case{"gdcmconv --j2k", "JPEG 2000", 0xFF, 0x51, 10}}) {
+    SCOPED_TRACE(c.codec);
+    const std::string s = d + "/" + std::string(c.codec[5] == 'L' ? "jls" : "j2k");
+    ASSERT_TRUE(compress_series(c.tool, d + "/u", s));
+    const std::string victim = s + "/IM00001";
+    const Victim vf{s, victim, file_bytes(victim)};
+    const std::vector<char>& good = vf.good;
+    size_t length = 0;
+    const size_t frag = first_fragment(good, &length);
+    ASSERT_GT(frag, 0u);
+    const size_t hdr = find_marker(good, frag, frag + length, c.m0, c.m1);
+    ASSERT_GT(hdr, 0u);
+    // Rows 20 -> 21 in the frame header: not the frame the attributes announce.
+    std::string e = vf.error([&](std::vector<char>* b) { (*b)[hdr + c.y_at + (c.m1 == 0x51 ? 3 : 1)] = 21; });
+    EXPECT_NE(e.find(victim + " (" + c.codec + ", byte " + std::to_string(frag) + ")"), std::string::npos) << e;
+    EXPECT_NE(e.find("not Columns x Rows = 24 x 20"), std::string::npos) << e;
+    e = vf.error([&](std::vector<char>* b) { (*b)[frag] = 0; (*b)[frag + 1] = 0; });
+    EXPECT_NE(e.find(victim), std::string::npos) << e;
+    EXPECT_NE(e.find(c.m1 == 0x51 ? "starts with neither SOC and SIZ" : "(CharLS)"), std::string::npos) << e;
+    // The pixel data cut to a few bytes: fewer than the bound allows.
+    e = vf.error([&](std::vector<char>* b) {
+      put_le32(b, frag - 4, 2);
+      b->resize(frag + 2);
+      const char end[] = {'\xFE', '\xFF', '\xDD', '\xE0', 0, 0, 0, 0};
+      b->insert(b->end(), end, end + 8);
+    });
+    EXPECT_NE(e.find(victim), std::string::npos) << e;
+    // Truncations (every one in the frame) and every byte of the frame set
+    // to 0x00 or 0xFF: read or refused with an error naming the file, never
+    // a crash.
+    size_t refused = 0, read = 0;
+    vf.truncate_and_overwrite(frag - 24, frag, frag + length, {char(0x00), char(0xFF)}, &refused, &read);
+    EXPECT_GT(refused, length);
+    std::printf("  %s: %zu broken files refused, %zu read\n", c.codec, refused, read);
+  }
   sh("rm -rf '" + d + "'");
 }
 

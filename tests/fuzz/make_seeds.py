@@ -549,16 +549,38 @@ def dicom_seeds():
             a = open(os.path.join(out, files[0]), "rb").read()
             b = open(os.path.join(out, files[1]), "rb").read() if len(files) > 1 else b""  # multi-frame: one file
             put("dicom", name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
-            # Lossless JPEG of the same files by DCMTK's encoder (Debian dcmtk), when it is here.
-            if name in ("explicit_u8", "bits12", "multiframe_i16") and shutil.which("dcmcjpeg"):
-                for tag, opts in (("sv1", ["+e1"]), ("sv6", ["+el", "+sv", "6"])):
-                    jpeg = []
+            # The same files compressed by DCMTK's and GDCM's encoders (Debian
+            # dcmtk, libgdcm-tools), when they are here: lossless JPEG, JPEG-LS
+            # and JPEG 2000.
+            if name in ("explicit_u8", "bits12", "multiframe_i16"):
+                # (GDCM's JPEG 2000 encoder aborts on images this small: its seeds
+                # are 32 x 32, below.)
+                encoders = (("jpeg_sv1", ["dcmcjpeg", "+e1"]), ("jpeg_sv6", ["dcmcjpeg", "+el", "+sv", "6"]),
+                            ("jls", ["dcmcjpls"]))
+                for tag, argv in encoders:
+                    if not shutil.which(argv[0]):
+                        continue
+                    coded = []
                     for fname in files[:2]:
                         dst = os.path.join(tmp, name + "_" + tag + "_" + fname)
-                        subprocess.run(["dcmcjpeg"] + opts + [os.path.join(out, fname), dst], check=True)
-                        jpeg.append(open(dst, "rb").read())
-                    a, b = jpeg[0], jpeg[1] if len(jpeg) > 1 else b""
-                    put("dicom", "jpeg_" + tag + "_" + name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
-
+                        subprocess.run(argv + [os.path.join(out, fname), dst], check=True)
+                        coded.append(open(dst, "rb").read())
+                    a, b = coded[0], coded[1] if len(coded) > 1 else b""
+                    put("dicom", tag + "_" + name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
+        # JPEG 2000 by GDCM's encoder: two 32 x 32 slices of 8 and of 12-in-16 bits.
+        if shutil.which("gdcmconv"):
+            for name, dtype, size, opts in (("j2k_u8", "uint8", 1, ""), ("j2k_bits12", "int16", 2, "--bits-stored 12")):
+                raw = os.path.join(tmp, name + ".raw")
+                with open(raw, "wb") as f:
+                    f.write(ramp(32 * 32 * 2, size))
+                out = os.path.join(tmp, name)
+                subprocess.run(["/usr/bin/python3", script, raw, out, "--dims", "32,32,2", "--dtype", dtype,
+                                "--uid", "1.2.826.0.1.3680043.10.1234." + str(len(name))] + opts.split(), check=True)
+                coded = []
+                for fname in sorted(os.listdir(out))[:2]:
+                    dst = os.path.join(tmp, name + "_" + fname)
+                    subprocess.run(["gdcmconv", "--j2k", os.path.join(out, fname), dst], check=True)
+                    coded.append(open(dst, "rb").read())
+                put("dicom", name, bytes([0]) + struct.pack("<H", len(coded[0])) + coded[0] + coded[1])
 
 dicom_seeds()

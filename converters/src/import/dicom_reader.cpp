@@ -7,8 +7,9 @@
 // the PS3.10 file meta information, then the top-level data elements of the
 // data set up to the pixel data, in the uncompressed transfer syntaxes
 // (implicit VR little endian, explicit VR little and big endian), RLE
-// Lossless (PS3.5 Annex G, decoded here) and lossless JPEG (T.81 process 14,
-// jpeg_lossless.cpp), with the functional-group
+// Lossless (PS3.5 Annex G, decoded here), lossless JPEG (T.81 process 14,
+// jpeg_lossless.cpp), JPEG 2000 and JPEG-LS (OpenJPEG and CharLS,
+// image_codecs.cpp), with the functional-group
 // sequences of multi-frame files; other sequences are skipped by their
 // lengths or delimiters, nested at most 32 deep. Every length is checked
 // against the bytes left before it is used.
@@ -30,6 +31,7 @@
 
 #include "format/limits.h"
 #include "isc/error.h"
+#include "image_codecs.h"
 #include "jpeg_lossless.h"
 #include "util/path.h"
 #include "util/read_file.h"
@@ -110,8 +112,24 @@ constexpr const char* kRleLossless = "1.2.840.10008.1.2.5";
 // Lossless JPEG, process 14 (any predictor), and process 14 with predictor 1.
 constexpr const char* kJpegLossless = "1.2.840.10008.1.2.4.57";
 constexpr const char* kJpegLosslessSv1 = "1.2.840.10008.1.2.4.70";
+// JPEG-LS lossless and near-lossless; JPEG 2000 lossless only, and lossless or lossy.
+constexpr const char* kJpegLsLossless = "1.2.840.10008.1.2.4.80";
+constexpr const char* kJpegLsNear = "1.2.840.10008.1.2.4.81";
+constexpr const char* kJpeg2000Lossless = "1.2.840.10008.1.2.4.90";
+constexpr const char* kJpeg2000 = "1.2.840.10008.1.2.4.91";
 constexpr size_t kMaxFragments = 1 << 20;
-enum class PixelCodec { Native, Rle, JpegLossless };
+enum class PixelCodec { Native, Rle, JpegLossless, JpegLs, Jpeg2000 };
+const char* codec_name(PixelCodec c) {
+  switch (c) {
+    case PixelCodec::Rle: return "RLE Lossless";
+    case PixelCodec::JpegLossless: return "lossless JPEG";
+    case PixelCodec::JpegLs: return "JPEG-LS";
+    case PixelCodec::Jpeg2000: return "JPEG 2000";
+    default: return "uncompressed";
+  }
+}
+constexpr const char* kReadSyntaxes =
+    "only uncompressed, RLE Lossless, lossless JPEG, JPEG-LS and JPEG 2000 files are read";
 
 // One parsed file: its top-level data set and where the pixel data is.
 struct DicomFile : Node {
@@ -150,9 +168,13 @@ class Parser {
       out->codec = PixelCodec::Rle;  // explicit VR little endian, PixelData encapsulated (PS3.5 A.4.2)
     } else if (ts == kJpegLossless || ts == kJpegLosslessSv1) {
       out->codec = PixelCodec::JpegLossless;  // the same, frames in JPEG (PS3.5 A.4.1, 8.2.1)
+    } else if (ts == kJpegLsLossless || ts == kJpegLsNear) {
+      out->codec = PixelCodec::JpegLs;  // frames in JPEG-LS (PS3.5 A.4.3, 8.2.3)
+    } else if (ts == kJpeg2000Lossless || ts == kJpeg2000) {
+      out->codec = PixelCodec::Jpeg2000;  // frames in JPEG 2000 codestreams (PS3.5 A.4.4, 8.2.4)
     } else if (ts == "1.2.840.10008.1.2.1.99") {
-      fail(file_, "TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.1.99, deflated explicit VR little endian; "
-                  "only uncompressed, RLE Lossless and lossless JPEG files are read (decompress first, e.g. with gdcmconv --raw IN OUT)");
+      fail(file_, "TransferSyntaxUID (0002,0010) is 1.2.840.10008.1.2.1.99, deflated explicit VR little endian; " +
+                  std::string(kReadSyntaxes) + " (decompress first, e.g. with gdcmconv --raw IN OUT)");
     } else if (ts.empty()) {
       fail(file_, "the file meta information has no TransferSyntaxUID (0002,0010)");
     } else {
@@ -656,16 +678,23 @@ void decode_rle_frame(const std::string& label, const DicomFile& d, const Fragme
   }
 }
 
-// PS3.5 A.4.1 for the lossless JPEG frames of file f: a single frame may be
-// split over several fragments, which are then one JPEG stream; several
-// frames take one fragment each. A JPEG sample takes at least one bit (a
-// Huffman code), so the fragments hold at least Rows x Columns / 8 bytes per
-// frame: memory follows the input.
+// PS3.5 A.4 for the JPEG frames (lossless JPEG, JPEG-LS, JPEG 2000) of file
+// f: a single frame may be split over several fragments, which are then one
+// stream; several frames take one fragment each. Memory follows the input: a
+// lossless JPEG sample takes at least one bit (a Huffman code), so the
+// fragments hold at least Rows x Columns / 8 bytes per frame; JPEG-LS run
+// mode and JPEG 2000 code a flat image in far fewer, so there the bound is
+// one byte per kMaxCodecRatio bytes of samples (a blank 512 x 512 slice of
+// 16 bits needs 8 bytes; their markers alone take more).
+constexpr uint64_t kMaxCodecRatio = 65536;
+
 void check_jpeg_frames(const std::string& f, const DicomFile& d, uint32_t rows, uint32_t columns, int bytes,
                        uint32_t frames) {
+  const std::string codec = codec_name(d.codec);
   if (!d.encapsulated)
-    fail(f, "the transfer syntax is lossless JPEG, but PixelData (7FE0,0010) is not encapsulated (PS3.5 A.4)");
-  if (bytes > 2) fail(f, "BitsAllocated is " + std::to_string(8 * bytes) + "; lossless JPEG has at most 16 bits per sample");
+    fail(f, "the transfer syntax is " + codec + ", but PixelData (7FE0,0010) is not encapsulated (PS3.5 A.4)");
+  if (bytes > 2)
+    fail(f, "BitsAllocated is " + std::to_string(8 * bytes) + "; " + codec + " frames are read with at most 16 bits per sample");
   if (d.fragments.empty()) fail(f, "PixelData (7FE0,0010) holds no fragment after its Basic Offset Table (PS3.5 A.4)");
   if (frames > 1 && d.fragments.size() != frames)
     fail(f, "PixelData (7FE0,0010) holds " + std::to_string(d.fragments.size()) + " fragments for " +
@@ -673,25 +702,37 @@ void check_jpeg_frames(const std::string& f, const DicomFile& d, uint32_t rows, 
   uint64_t have = 0;
   for (const Fragment& fr : d.fragments) have += fr.length;
   const uint64_t samples = uint64_t(rows) * columns * frames;
-  if (have * 8 < samples)
-    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(have) + " bytes of JPEG, fewer than the " +
-                std::to_string((samples + 7) / 8) + " that " + std::to_string(samples) +
-                " samples of at least one bit need (T.81 H.2)");
+  if (d.codec == PixelCodec::JpegLossless) {
+    if (have * 8 < samples)
+      fail(f, "PixelData (7FE0,0010) holds " + std::to_string(have) + " bytes of JPEG, fewer than the " +
+                  std::to_string((samples + 7) / 8) + " that " + std::to_string(samples) +
+                  " samples of at least one bit need (T.81 H.2)");
+  } else if (have * kMaxCodecRatio < samples * uint64_t(bytes)) {
+    fail(f, "PixelData (7FE0,0010) holds " + std::to_string(have) + " bytes of " + codec + " for " +
+                std::to_string(samples * uint64_t(bytes)) + " bytes of samples; more than " +
+                std::to_string(kMaxCodecRatio) + " bytes of samples per compressed byte are not read");
+  }
 }
 
-// One lossless JPEG frame (jpeg_lossless.cpp) into `out`.
+// One JPEG frame into `out`, by the codec of the file.
 void decode_jpeg_frame(const std::string& label, const DicomFile& d, uint32_t frame, uint32_t frames, uint32_t rows,
                        uint32_t columns, int bytes, uint8_t* out) {
+  const auto run = [&](const uint8_t* data, size_t size, const std::string& where, size_t base) {
+    switch (d.codec) {
+      case PixelCodec::JpegLs: decode_jpegls(data, size, rows, columns, bytes, out, where, base); break;
+      case PixelCodec::Jpeg2000: decode_jpeg2000(data, size, rows, columns, bytes, out, where, base); break;
+      default: decode_jpeg_lossless(data, size, rows, columns, bytes, out, where, base); break;
+    }
+  };
   if (frames > 1 || d.fragments.size() == 1) {
     const Fragment& fr = d.fragments[frame];
-    decode_jpeg_lossless(d.bytes.data() + fr.offset, fr.length, rows, columns, bytes, out, label, fr.offset);
+    run(d.bytes.data() + fr.offset, fr.length, label, fr.offset);
     return;
   }
   std::vector<uint8_t> joined;  // a frame over several fragments: one stream
   for (const Fragment& fr : d.fragments) joined.insert(joined.end(), d.bytes.begin() + std::ptrdiff_t(fr.offset),
                                                       d.bytes.begin() + std::ptrdiff_t(fr.offset + fr.length));
-  decode_jpeg_lossless(joined.data(), joined.size(), rows, columns, bytes, out,
-                               label + " (its fragments joined, offsets from the first)", d.fragments[0].offset);
+  run(joined.data(), joined.size(), label + " (its fragments joined, offsets from the first)", d.fragments[0].offset);
 }
 
 Volume read_series(const std::string& path, const DicomReadOptions& options, ScanNotes* notes) {
@@ -754,7 +795,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
                   " is outside 2..32768 each and 2^25 in all (spec §9)");
     if (!d.unsupported_ts.empty())
       fail(f, "TransferSyntaxUID (0002,0010) is " + d.unsupported_ts +
-                  ", a compressed or deflated transfer syntax; only uncompressed, RLE Lossless and lossless JPEG files are read (decompress the "
+                  ", a compressed or deflated transfer syntax; " + std::string(kReadSyntaxes) + " (decompress the "
                   "series first, e.g. with gdcmconv --raw IN OUT or dcmdjpeg IN OUT)");
     uint32_t frames = 1;
     if (!trim(text(&d, kFrames)).empty()) {
@@ -771,7 +812,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     const uint64_t need = uint64_t(c.rows) * c.columns * uint64_t(c.bits_allocated / 8) * frames;
     if (d.codec == PixelCodec::Rle) {
       check_rle_frames(f, d, c.rows, c.columns, c.bits_allocated / 8, frames);
-    } else if (d.codec == PixelCodec::JpegLossless) {
+    } else if (d.codec != PixelCodec::Native) {
       check_jpeg_frames(f, d, c.rows, c.columns, c.bits_allocated / 8, frames);
     } else {
       if (d.encapsulated)
