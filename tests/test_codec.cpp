@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <random>
+#include <thread>
 
 #include "codec/codelist.h"
 #include "codelist_checks.h"
@@ -418,6 +419,67 @@ TEST(Codec, LargeDecoderBuffersAreWholeHugePages) {
   detail::HugeVector<uint8_t> odd(detail::kHugePage + 1);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(odd.data()) % detail::kHugePage, 0u);
   odd.back() = 2;
+}
+
+// Freed blocks of 64 KiB and more are kept by their thread for the next
+// decode (util/huge_pages.h): the next block of the same size class is the
+// same memory; another class, another thread or more than kCacheCap in all
+// get their own; and a decode after others gives the same mesh.
+TEST(Codec, FreedDecoderBuffersAreReusedByTheirThreadUpToTheCap) {
+  if (!ISC_HUGE_ALLOC) GTEST_SKIP() << "the block cache is off in this build (not Linux, or AddressSanitizer)";
+  EXPECT_EQ(detail::block_class(detail::kCacheMin), detail::kCacheMin);
+  EXPECT_EQ(detail::block_class(detail::kCacheMin + 1), 2 * detail::kCacheMin);
+  EXPECT_EQ(detail::block_class(detail::kHugeAllocMin), detail::kHugePage);
+  EXPECT_EQ(detail::block_class(detail::kHugePage + 1), 2 * detail::kHugePage);
+  const void* first;
+  {
+    detail::HugeVector<uint8_t> a(300000);  // class 512 KiB
+    first = a.data();
+    a.back() = 7;
+  }
+  {
+    detail::HugeVector<uint8_t> b(400000);  // the same class: the same block, written before
+    EXPECT_EQ(static_cast<const void*>(b.data()), first);
+    detail::HugeVector<uint8_t> c(100000);  // another class: not that block
+    EXPECT_NE(static_cast<const void*>(c.data()), first);
+    const void* other = nullptr;
+    std::thread([&] {
+      detail::HugeVector<uint8_t> t(400000);  // another thread's cache has nothing
+      other = t.data();
+    }).join();
+    EXPECT_NE(other, static_cast<const void*>(b.data()));
+  }
+  // Blocks beyond the cap are given back: after freeing 3 x the cap in
+  // 8 MiB blocks, the thread keeps at most the cap.
+  const size_t block = size_t(8) << 20;
+  {
+    std::vector<detail::HugeVector<uint8_t>> big;
+    for (size_t n = 0; n < 3 * detail::kCacheCap / block; ++n) {
+      big.emplace_back(block);
+      big.back()[0] = 1;
+    }
+  }
+  EXPECT_LE(detail::cached_block_bytes(), detail::kCacheCap);
+  EXPECT_GE(detail::cached_block_bytes(), detail::kCacheCap - block);
+  {
+    // Taking the kept 8 MiB blocks back empties the cache of them.
+    const size_t before = detail::cached_block_bytes();
+    std::vector<detail::HugeVector<uint8_t>> again;
+    for (size_t n = 0; n < detail::kCacheCap / block; ++n) again.emplace_back(block);
+    const size_t taken = before - detail::cached_block_bytes();
+    EXPECT_GE(taken, block);
+    EXPECT_EQ(taken % block, 0u) << "only 8 MiB blocks were taken";
+  }
+  // Decodes after one another, and after other sizes, give the same mesh.
+  const std::string path = std::string(ISC_SOURCE_DIR) + "/conformance/valid/multi_surface.isc";
+  const File f = read_file(path);
+  std::vector<Mesh> meshes;
+  for (int r = 0; r < 3; ++r)
+    for (size_t i = 0; i < f.surfaces.size(); ++i) meshes.push_back(decode(f, i));
+  for (size_t k = f.surfaces.size(); k < meshes.size(); ++k) {
+    EXPECT_EQ(meshes[k].positions, meshes[k % f.surfaces.size()].positions);
+    EXPECT_EQ(meshes[k].triangles, meshes[k % f.surfaces.size()].triangles);
+  }
 }
 }  // namespace
 }  // namespace isc

@@ -59,23 +59,98 @@ inline void advise_huge_pages(const void* p, size_t bytes) {
 #endif
 }
 
-// A block of `bytes`; from kHugeAllocMin on (Linux, no AddressSanitizer)
-// 2 MiB-aligned, whole huge pages, advised. Throws std::bad_alloc.
+// Blocks of kCacheMin bytes and more come in power-of-two sizes (from 2 MiB
+// mapped, below it from operator new), and a freed one is kept by its thread
+// for the next decode, up to kCacheCap bytes in all. Without that, glibc
+// hands the freed blocks of a decode back to the system (its dynamic mmap and
+// trim thresholds), and the next decode page-faults on all of them again: on
+// the CI's VM about 8 us per 4 KiB page, more than half of the decode time
+// of a small surface (scct: 640 faults per decode, 10.0 ms against 4.7 ms
+// with the blocks kept, in a loop of decodes).
+inline constexpr size_t kCacheMin = size_t(1) << 16;
+inline constexpr size_t kCacheCap = size_t(32) << 20;
+inline constexpr size_t kCacheSlots = 32;
+
+// The size class of a block of `bytes` >= kCacheMin: the next power of two,
+// and at least 2 MiB from kHugeAllocMin on (those are mapped in huge pages).
+inline size_t block_class(size_t bytes) {
+  size_t c = bytes >= kHugeAllocMin ? kHugePage : kCacheMin;
+  while (c < bytes) c <<= 1;
+  return c;
+}
+
+#if ISC_HUGE_ALLOC
+inline void* map_huge(size_t len) {
+  // Map one huge page more than needed and cut the unaligned ends off.
+  void* m = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (m == MAP_FAILED) throw std::bad_alloc();
+  const uintptr_t base = reinterpret_cast<uintptr_t>(m);
+  const uintptr_t start = (base + kHugePage - 1) & ~uintptr_t(kHugePage - 1);
+  if (start > base) (void)munmap(m, start - base);
+  const uintptr_t tail = start + len, end = base + len + kHugePage;
+  if (end > tail) (void)munmap(reinterpret_cast<void*>(tail), end - tail);
+  (void)madvise(reinterpret_cast<void*>(start), len, MADV_HUGEPAGE);
+  return reinterpret_cast<void*>(start);
+}
+
+inline void release_block(void* p, size_t cls) noexcept {
+  if (cls >= kHugePage)
+    (void)munmap(p, cls);
+  else
+    ::operator delete(p);
+}
+
+// The blocks a thread keeps: trivially destructible, so that it can be used
+// until the thread ends; `Releaser` gives the blocks back then.
+struct BlockCache {
+  void* p[kCacheSlots];
+  size_t cls[kCacheSlots];
+  size_t n, total;
+  bool closed;  // the thread is ending: nothing more is kept
+};
+inline BlockCache& block_cache() {
+  thread_local BlockCache c{};
+  return c;
+}
+struct BlockCacheReleaser {
+  ~BlockCacheReleaser() {
+    BlockCache& c = block_cache();
+    for (size_t i = 0; i < c.n; ++i) release_block(c.p[i], c.cls[i]);
+    c.n = c.total = 0;
+    c.closed = true;
+  }
+};
+#endif
+
+// The bytes the calling thread keeps for reuse (0 where nothing is kept).
+inline size_t cached_block_bytes() {
+#if ISC_HUGE_ALLOC
+  return block_cache().total;
+#else
+  return 0;
+#endif
+}
+
+// A block of `bytes`; from kCacheMin on (Linux, no AddressSanitizer) of its
+// size class, reused from the thread's cache when it has one, and from
+// kHugeAllocMin on 2 MiB-aligned, whole huge pages, advised. Throws
+// std::bad_alloc.
 inline void* huge_alloc(size_t bytes) {
 #if ISC_HUGE_ALLOC
-  if (bytes >= kHugeAllocMin) {
-    if (bytes > SIZE_MAX - 2 * kHugePage) throw std::bad_alloc();
-    const size_t len = (bytes + kHugePage - 1) & ~(kHugePage - 1);
-    // Map one huge page more than needed and cut the unaligned ends off.
-    void* m = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (m == MAP_FAILED) throw std::bad_alloc();
-    const uintptr_t base = reinterpret_cast<uintptr_t>(m);
-    const uintptr_t start = (base + kHugePage - 1) & ~uintptr_t(kHugePage - 1);
-    if (start > base) (void)munmap(m, start - base);
-    const uintptr_t tail = start + len, end = base + len + kHugePage;
-    if (end > tail) (void)munmap(reinterpret_cast<void*>(tail), end - tail);
-    (void)madvise(reinterpret_cast<void*>(start), len, MADV_HUGEPAGE);
-    return reinterpret_cast<void*>(start);
+  if (bytes >= kCacheMin) {
+    if (bytes > (SIZE_MAX >> 2)) throw std::bad_alloc();
+    const size_t cls = block_class(bytes);
+    BlockCache& c = block_cache();
+    for (size_t i = 0; i < c.n; ++i)
+      if (c.cls[i] == cls) {
+        void* p = c.p[i];
+        --c.n;
+        c.p[i] = c.p[c.n];
+        c.cls[i] = c.cls[c.n];
+        c.total -= cls;
+        return p;
+      }
+    return cls >= kHugePage ? map_huge(cls) : ::operator new(cls);
   }
 #endif
   return ::operator new(bytes);
@@ -83,8 +158,19 @@ inline void* huge_alloc(size_t bytes) {
 
 inline void huge_free(void* p, size_t bytes) noexcept {
 #if ISC_HUGE_ALLOC
-  if (bytes >= kHugeAllocMin) {
-    (void)munmap(p, (bytes + kHugePage - 1) & ~(kHugePage - 1));
+  if (bytes >= kCacheMin) {
+    const size_t cls = block_class(bytes);
+    BlockCache& c = block_cache();
+    if (!c.closed && c.n < kCacheSlots && c.total + cls <= kCacheCap) {
+      static thread_local BlockCacheReleaser releaser;  // constructed with the first kept block
+      (void)releaser;
+      c.p[c.n] = p;
+      c.cls[c.n] = cls;
+      ++c.n;
+      c.total += cls;
+      return;
+    }
+    release_block(p, cls);
     return;
   }
 #else
