@@ -158,6 +158,9 @@ FrameCodecInfo decode_jpeg2000(const uint8_t* data, size_t size, uint32_t rows, 
     if (cs->m_default_tile_info.tccp_info) info.reversible = cs->m_default_tile_info.tccp_info[0].qmfbid == 1;
     opj_destroy_cstr_info(&cs);
   }
+  // A JP2 file's palette (its pclr box) turns the component into several when it is applied.
+  if (image->numcomps != 1)
+    fail(what, "decodes to " + std::to_string(image->numcomps) + " components; a frame of SamplesPerPixel 1 has one");
   const opj_image_comp_t& d = image->comps[0];
   if (!d.data || d.w != columns || d.h != rows)
     fail(what, "decodes to " + std::to_string(d.w) + " x " + std::to_string(d.h) + " samples, not Columns x Rows = " +
