@@ -111,6 +111,13 @@ int run_encode(const EncodeArgs& a) {
     }
   }
 
+  if (!volume.lossy.empty() && !a.quiet) {
+    progress.clear();
+    std::fprintf(stderr, "isc: note: %s: the voxel values went through lossy compression (%s); the surfaces are "
+                         "those of the decoded image (meta lossy_source)\n",
+                 a.input.c_str(), sanitize_text(volume.lossy).c_str());
+  }
+
   EncodeOptions options;
   options.tbits = a.tbits;
   options.codec = codec;
@@ -120,6 +127,7 @@ int run_encode(const EncodeArgs& a) {
   add_meta(options, "modality", volume.modality);
   add_meta(options, "description", volume.description);
   add_meta(options, "units", volume.units);
+  add_meta(options, "lossy_source", volume.lossy);
   add_meta(options, "software", std::string("libisc ") + kLibraryVersion);
 
   // One surface per call, so that progress can be shown per surface; the

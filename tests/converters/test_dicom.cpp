@@ -636,6 +636,8 @@ TEST(Dicom, LosslessJpegSeriesReadLikeTheirUncompressedSeries) {
   size_t differ = 0;
   for (size_t i = 0; i < pt.data.size(); ++i) differ += pt.data[i] != (plain8.data[i] & 0xFC);
   EXPECT_EQ(differ, 0u) << "point transform 2";
+  EXPECT_EQ(pt.lossy, "lossless JPEG with point transform 2 (the low 2 bits dropped)");
+  EXPECT_EQ(plain8.lossy, "");
   // An enhanced multi-frame file: one JPEG fragment per frame.
   write_series(v16, d + "/mf", "--multiframe");
   ASSERT_TRUE(compress_series("dcmcjpeg +el +sv 6", d + "/mf", d + "/mf_jpeg"));
@@ -714,11 +716,14 @@ TEST(Dicom, JpegLsAndJpeg2000SeriesReadLikeTheirUncompressedSeries) {
     const std::string& what = tools[n].second;
     ASSERT_TRUE(compress_series(t, d + "/u8", d + "/u8_" + std::to_string(n))) << what;
     ASSERT_TRUE(compress_series(t, d + "/i16", d + "/i16_" + std::to_string(n))) << what;
-    EXPECT_TRUE(isc::convert::read_dicom_series(d + "/u8_" + std::to_string(n)).data == plain8.data) << what;
+    const isc::Volume c8 = isc::convert::read_dicom_series(d + "/u8_" + std::to_string(n));
+    EXPECT_TRUE(c8.data == plain8.data) << what;
+    EXPECT_EQ(c8.lossy, "") << what << ": lossless";
     const isc::Volume c16 = isc::convert::read_dicom_series(d + "/i16_" + std::to_string(n));
     EXPECT_TRUE(c16.data == plain16.data) << what;
     EXPECT_EQ(c16.scale_slope, 2) << what;
     EXPECT_EQ(c16.scale_inter, -1024) << what;
+    EXPECT_EQ(c16.lossy, "") << what << ": lossless";
   }
   // An enhanced multi-frame file: one fragment per frame.
   write_series(v16, d + "/mf", "--multiframe");
@@ -738,6 +743,7 @@ TEST(Dicom, JpegLsAndJpeg2000SeriesReadLikeTheirUncompressedSeries) {
   }
   EXPECT_LE(worst, 3) << "near-lossless JPEG-LS, NEAR 3";
   EXPECT_GT(changed, 0u) << "NEAR 3 changes some voxels";
+  EXPECT_EQ(near.lossy, "JPEG-LS near-lossless (NEAR 3)");
   // Lossy JPEG 2000 (.91, the 9-7 wavelet): read, close to the voxels.
   ASSERT_TRUE(compress_series("gdcmconv --j2k --lossy -q 40", d + "/u8", d + "/u8_lossy"));
   const isc::Volume lossy = isc::convert::read_dicom_series(d + "/u8_lossy");
@@ -745,6 +751,24 @@ TEST(Dicom, JpegLsAndJpeg2000SeriesReadLikeTheirUncompressedSeries) {
   double sum = 0;
   for (size_t i = 0; i < lossy.data.size(); ++i) sum += std::abs(int(lossy.data[i]) - int(plain8.data[i]));
   EXPECT_LT(sum / double(lossy.data.size()), 4.0) << "lossy JPEG 2000 at 40 dB PSNR";
+  // GDCM truncates the 5-3 wavelet's layers (the codestream alone cannot
+  // tell), and says so in LossyImageCompression.
+  EXPECT_EQ(lossy.lossy.rfind("LossyImageCompression (0028,2110) is 01", 0), 0u) << lossy.lossy;
+  EXPECT_EQ(plain8.lossy, "");
+  // isc encode names it on stderr and in the file's meta chunk (lossy_source).
+  const std::string enc = "'" + std::string(ISC_BIN_DIR) + "/isc' encode '" + d + "/u8_near' --iso 60 -o '" + d +
+                          "/near.isc' 2> '" + d + "/note.txt' > /dev/null";
+  ASSERT_EQ(sh(enc), 0) << enc;
+  std::ifstream note_in(d + "/note.txt");
+  const std::string note((std::istreambuf_iterator<char>(note_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(note.find("isc: note: " + d + "/u8_near: the voxel values went through lossy compression (JPEG-LS "
+                      "near-lossless (NEAR 3))"),
+            std::string::npos)
+      << note;
+  const isc::File nf = isc::read_file(d + "/near.isc");
+  bool tagged = false;
+  for (const auto& kv : nf.metadata) tagged = tagged || (kv.first == "lossy_source" && kv.second == near.lossy);
+  EXPECT_TRUE(tagged) << "meta lossy_source";
   sh("rm -rf '" + d + "'");
 }
 

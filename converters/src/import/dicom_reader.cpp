@@ -50,7 +50,8 @@ constexpr uint32_t kTransferSyntax = tag(0x0002, 0x0010), kSeriesUid = tag(0x002
                    kPhotometric = tag(0x0028, 0x0004), kPixelData = tag(0x7FE0, 0x0010),
                    kSharedGroups = tag(0x5200, 0x9229), kPerFrameGroups = tag(0x5200, 0x9230),
                    kPixelMeasures = tag(0x0028, 0x9110), kPlaneOrientation = tag(0x0020, 0x9116),
-                   kPlanePosition = tag(0x0020, 0x9113), kValueTransformation = tag(0x0028, 0x9145);
+                   kPlanePosition = tag(0x0020, 0x9113), kValueTransformation = tag(0x0028, 0x9145),
+                   kLossy = tag(0x0028, 0x2110), kLossyMethod = tag(0x0028, 0x2114);
 constexpr uint32_t kItem = tag(0xFFFE, 0xE000), kItemEnd = tag(0xFFFE, 0xE00D), kSequenceEnd = tag(0xFFFE, 0xE0DD);
 constexpr uint32_t kUndefined = 0xFFFFFFFFu;
 
@@ -69,7 +70,7 @@ const char* known_vr(uint32_t t) {
       return "UI";
     case kSeriesDescription:
       return "LO";
-    case kModality: case kPhotometric:
+    case kModality: case kPhotometric: case kLossy: case kLossyMethod:
       return "CS";
     default:
       return nullptr;
@@ -714,25 +715,42 @@ void check_jpeg_frames(const std::string& f, const DicomFile& d, uint32_t rows, 
   }
 }
 
-// One JPEG frame into `out`, by the codec of the file.
-void decode_jpeg_frame(const std::string& label, const DicomFile& d, uint32_t frame, uint32_t frames, uint32_t rows,
+// One JPEG frame into `out`, by the codec of the file; what the stream says
+// about its samples.
+FrameCodecInfo decode_jpeg_frame(const std::string& label, const DicomFile& d, uint32_t frame, uint32_t frames, uint32_t rows,
                        uint32_t columns, int bytes, uint8_t* out) {
   const auto run = [&](const uint8_t* data, size_t size, const std::string& where, size_t base) {
     switch (d.codec) {
-      case PixelCodec::JpegLs: decode_jpegls(data, size, rows, columns, bytes, out, where, base); break;
-      case PixelCodec::Jpeg2000: decode_jpeg2000(data, size, rows, columns, bytes, out, where, base); break;
-      default: decode_jpeg_lossless(data, size, rows, columns, bytes, out, where, base); break;
+      case PixelCodec::JpegLs: return decode_jpegls(data, size, rows, columns, bytes, out, where, base);
+      case PixelCodec::Jpeg2000: return decode_jpeg2000(data, size, rows, columns, bytes, out, where, base);
+      default: {
+        const JpegLosslessInfo j = decode_jpeg_lossless(data, size, rows, columns, bytes, out, where, base);
+        FrameCodecInfo info;
+        info.precision = j.precision;
+        info.point_transform = j.point_transform;
+        return info;
+      }
     }
   };
   if (frames > 1 || d.fragments.size() == 1) {
     const Fragment& fr = d.fragments[frame];
-    run(d.bytes.data() + fr.offset, fr.length, label, fr.offset);
-    return;
+    return run(d.bytes.data() + fr.offset, fr.length, label, fr.offset);
   }
   std::vector<uint8_t> joined;  // a frame over several fragments: one stream
   for (const Fragment& fr : d.fragments) joined.insert(joined.end(), d.bytes.begin() + std::ptrdiff_t(fr.offset),
                                                       d.bytes.begin() + std::ptrdiff_t(fr.offset + fr.length));
-  run(joined.data(), joined.size(), label + " (its fragments joined, offsets from the first)", d.fragments[0].offset);
+  return run(joined.data(), joined.size(), label + " (its fragments joined, offsets from the first)",
+             d.fragments[0].offset);
+}
+
+// How a frame's codec lost information, or "" when it did not.
+std::string lossy_frame(PixelCodec codec, const FrameCodecInfo& i) {
+  if (codec == PixelCodec::JpegLs && i.near > 0) return "JPEG-LS near-lossless (NEAR " + std::to_string(i.near) + ")";
+  if (codec == PixelCodec::Jpeg2000 && !i.reversible) return "JPEG 2000 irreversible (9-7 wavelet)";
+  if (codec == PixelCodec::JpegLossless && i.point_transform > 0)
+    return "lossless JPEG with point transform " + std::to_string(i.point_transform) + " (the low " +
+           std::to_string(i.point_transform) + " bits dropped)";
+  return "";
 }
 
 Volume read_series(const std::string& path, const DicomReadOptions& options, ScanNotes* notes) {
@@ -946,6 +964,8 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     one_rescale = one_rescale && s.slope == first.slope && s.intercept == first.intercept;
 
   const bool one_file = series->files.size() == 1;  // a multi-frame file: read once
+  // The first sign of lossy compression (Volume::lossy): a frame's codec, else the attribute.
+  std::string lossy, lossy_attr;
   DicomFile multi;
   for (size_t k = 0; k < nz; ++k) {
     const SliceInfo& s = slices[k];
@@ -954,6 +974,12 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
     const DicomFile& d = one_file ? multi : one;
     const uint64_t at = uint64_t(s.frame) * slice_bytes;
     uint8_t* out = v.data.data() + k * slice_bytes;
+    // PS3.3 C.7.6.1.1.5: a file whose values went through lossy compression
+    // says so, even when it is stored uncompressed now.
+    if (lossy_attr.empty() && trim(text(&d, kLossy)) == "01") {
+      const std::string method = trim(text(&d, kLossyMethod));
+      lossy_attr = "LossyImageCompression (0028,2110) is 01" + (method.empty() ? std::string() : ", method " + method);
+    }
     if (d.codec != PixelCodec::Native) {
       // As at the scan: the file is read again here.
       const uint32_t frames = one_file ? uint32_t(nz) : 1u;
@@ -962,7 +988,8 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
         decode_rle_frame(s.label, d, d.fragments[s.frame], size_t(first.columns) * first.rows, int(bytes), out);
       } else {
         if (!one_file || k == 0) check_jpeg_frames(s.file, d, first.rows, first.columns, int(bytes), frames);
-        decode_jpeg_frame(s.label, d, s.frame, frames, first.rows, first.columns, int(bytes), out);
+        const FrameCodecInfo info = decode_jpeg_frame(s.label, d, s.frame, frames, first.rows, first.columns, int(bytes), out);
+        if (lossy.empty()) lossy = lossy_frame(d.codec, info);
       }
     } else {
       if (d.encapsulated || d.pixel_length < at + slice_bytes)
@@ -1015,6 +1042,7 @@ Volume read_series(const std::string& path, const DicomReadOptions& options, Sca
   v.units = "mm";
   v.modality = series->modality;
   v.description = series->description;
+  v.lossy = lossy.empty() ? lossy_attr : lossy;
   std::string name = path;
   while (name.size() > 1 && name.back() == '/') name.pop_back();
   const size_t slash = name.find_last_of('/');

@@ -17,6 +17,7 @@ struct FrameCodecInfo {
   bool is_signed = false;
   int near = 0;          // JPEG-LS NEAR (0: lossless)
   bool reversible = true;  // JPEG 2000: the 5-3 wavelet (lossless); false for the 9-7 (lossy)
+  int point_transform = 0;  // lossless JPEG Pt: the low Pt bits are dropped
 };
 
 // Each decodes the stream data[0 .. size) of one frame into rows x columns

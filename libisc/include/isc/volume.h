@@ -42,6 +42,11 @@ struct Volume {
   std::string units;     // spatial units, e.g. "mm", or empty when unknown
   std::string modality;     // when the header names one (MetaImage Modality), else empty
   std::string description;  // free-text header description (NIfTI descrip), else empty
+  // When the source says its values went through lossy compression, how (e.g.
+  // "JPEG 2000 irreversible (9-7 wavelet)", from a DICOM series' frames or its
+  // LossyImageCompression attribute); else empty. The values are then those of
+  // the decoded image, not the scanner's.
+  std::string lossy;
 
   size_t voxel_count() const { return size_t(dims[0]) * dims[1] * dims[2]; }
   double value(size_t index) const;  // voxel `index` as double (exact for all types but i64-range)
