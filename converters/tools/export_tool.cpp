@@ -23,22 +23,17 @@
 
 #include "isc/convert/mesh_export.h"
 #include "isc/isc.h"
+#include "tool_cli.h"
 #include "tool_drivers.h"
 
 namespace isc::convert::tool {
 
 int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
   const std::string tool = spec.name;
-  auto print_error = [&](const std::string& message) {
-    std::fflush(stdout);
-    std::fprintf(stderr, "%s: error: %s\n", spec.name, message.c_str());
-  };
+  auto print_error = [&](const std::string& message) { print_tool_error(spec.name, message); };
 
   CLI::App app{spec.description, tool};
-  app.failure_message([tool](const CLI::App*, const CLI::Error& e) {
-    return tool + ": error: " + e.what() + "\nRun '" + tool + " --help' for more information.\n";
-  });
-  app.set_version_flag("--version", tool + " (libisc " + isc::kLibraryVersion + ")");
+  set_up_app(app, tool);
   app.footer(
       "Exit codes: 0 ok, 1 usage error, 2 input error, 3 output error (exists without --force,\n"
       "cannot write), 4 internal error. Errors are printed as '" + tool + ": error: MESSAGE'.");
@@ -119,7 +114,7 @@ int run_export_tool(int argc, char** argv, const ToolSpec& spec) {
       file = read_file(input);
     } catch (const Error& e) {
       const std::string msg = e.what();
-      print_error(msg.find(input) == std::string::npos ? input + ": " + msg : msg);
+      print_error(naming(input, msg));
       return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitInput;
     }
 

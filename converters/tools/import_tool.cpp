@@ -39,6 +39,7 @@
 #include "util/path.h"
 #include "isc/convert/mesh_to_isc.h"
 #include "isc/isc.h"
+#include "tool_cli.h"
 #include "tool_drivers.h"
 #include "validate/topology_check.h"
 
@@ -104,16 +105,10 @@ bool take_triple(const std::vector<T>& v, const char* option, std::optional<std:
 
 int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
   const std::string tool = spec.name;
-  auto print_error = [&](const std::string& message) {
-    std::fflush(stdout);
-    std::fprintf(stderr, "%s: error: %s\n", spec.name, message.c_str());
-  };
+  auto print_error = [&](const std::string& message) { print_tool_error(spec.name, message); };
 
   CLI::App app{spec.description, tool};
-  app.failure_message([tool](const CLI::App*, const CLI::Error& e) {
-    return tool + ": error: " + e.what() + "\nRun '" + tool + " --help' for more information.\n";
-  });
-  app.set_version_flag("--version", tool + " (libisc " + isc::kLibraryVersion + ")");
+  set_up_app(app, tool);
   app.footer(
       "Methods: 'transcode' re-codes a marching-cubes mesh whose vertices lie on the edges of a\n"
       "regular grid (inferred, or given by --grid-*); 'resample' samples the signed distance of a\n"
@@ -216,7 +211,7 @@ int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
     } catch (const Error& e) {
       status.clear();
       const std::string msg = e.what();
-      print_error(msg.find(input) == std::string::npos ? input + ": " + msg : msg);
+      print_error(naming(input, msg));
       return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitInput;
     }
     std::optional<ReorientResult> reoriented;
@@ -236,7 +231,7 @@ int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
     } catch (const Error& e) {
       status.clear();
       const std::string msg = e.what();
-      print_error(msg.find(input) == std::string::npos ? input + ": " + msg : msg);
+      print_error(naming(input, msg));
       return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitInput;
     }
     const auto t2 = Clock::now();
@@ -248,7 +243,7 @@ int run_import_tool(int argc, char** argv, const ImportToolSpec& spec) {
     } catch (const Error& e) {
       status.clear();
       const std::string msg = e.what();
-      print_error(msg.find(output) == std::string::npos ? output + ": " + msg : msg);
+      print_error(naming(output, msg));
       return e.code() == ErrorCode::InvalidArgument ? kExitUsage : kExitOutput;
     }
     const auto t3 = Clock::now();
