@@ -71,6 +71,25 @@ std::vector<std::string> sections(const std::string& out) {
   return s;
 }
 
+// The text report of the vectors vs, all valid or all invalid: one section
+// per vector in order, naming its file and the result (and, invalid, the
+// manifest's error), then the summary line.
+void expect_text_report(const std::string& out, const std::vector<Json>& vs, bool valid) {
+  const std::vector<std::string> sec = sections(out);
+  ASSERT_EQ(sec.size(), vs.size()) << out;
+  for (size_t k = 0; k < vs.size(); ++k) {
+    EXPECT_EQ(sec[k].rfind("file " + vector_path(vs[k]) + "\n", 0), 0u) << sec[k];
+    EXPECT_NE(sec[k].find(valid ? "result     VALID" : "result     INVALID"), std::string::npos) << sec[k];
+    if (!valid) {
+      EXPECT_NE(sec[k].find(vs[k]["error"].get<std::string>()), std::string::npos) << sec[k];
+    }
+  }
+  const std::string n = std::to_string(vs.size());
+  EXPECT_NE(out.find("summary    " + n + " files: " + (valid ? n : "0") + " valid, " + (valid ? "0" : n) + " invalid"),
+            std::string::npos)
+      << out;
+}
+
 // The stderr line of one input's first failure: "isc: error: MESSAGE [CHECK: ERROR]".
 std::string error_line(const std::string& err, const std::string& file) {
   std::istringstream in(err);
@@ -87,14 +106,7 @@ TEST_F(Validate, ValidVectorsPass) {
   const RunResult text = isc(validate_args(vs, {}));
   EXPECT_EQ(text.rc, 0) << text.out << text.err;
   EXPECT_EQ(text.err, "");
-  const std::vector<std::string> sec = sections(text.out);
-  ASSERT_EQ(sec.size(), vs.size()) << text.out;
-  for (size_t k = 0; k < vs.size(); ++k) {
-    EXPECT_EQ(sec[k].rfind("file " + vector_path(vs[k]) + "\n", 0), 0u) << sec[k];
-    EXPECT_NE(sec[k].find("result     VALID"), std::string::npos) << sec[k];
-  }
-  EXPECT_NE(text.out.find("summary    " + std::to_string(vs.size()) + " files: " + std::to_string(vs.size()) + " valid, 0 invalid"), std::string::npos)
-      << text.out;
+  expect_text_report(text.out, vs, true);
 
   const RunResult r = isc(validate_args(vs, {"--json"}));
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -161,16 +173,7 @@ TEST_F(Validate, InvalidVectorsFailNamingTheRule) {
   // The readable report names the rule too, in each file's section.
   const RunResult t = isc(validate_args(vs, {}));
   EXPECT_EQ(t.rc, 2);
-  const std::vector<std::string> sec = sections(t.out);
-  ASSERT_EQ(sec.size(), vs.size()) << t.out;
-  for (size_t k = 0; k < vs.size(); ++k) {
-    EXPECT_EQ(sec[k].rfind("file " + vector_path(vs[k]) + "\n", 0), 0u) << sec[k];
-    EXPECT_NE(sec[k].find("result     INVALID"), std::string::npos) << sec[k];
-    EXPECT_NE(sec[k].find(vs[k]["error"].get<std::string>()), std::string::npos) << sec[k];
-  }
-  EXPECT_NE(t.out.find("summary    " + std::to_string(vs.size()) + " files: 0 valid, " + std::to_string(vs.size()) + " invalid"),
-            std::string::npos)
-      << t.out;
+  expect_text_report(t.out, vs, false);
 }
 
 // One input gives its object, as it always did; valid and invalid inputs

@@ -605,6 +605,23 @@ bool compress_series(const std::string& tool, const std::string& from, const std
             "/'$(basename \"$f\") || exit 1; done") == 0;
 }
 
+// The two series the compressed-syntax tests start from, in d/u8 and d/i16:
+// 3 slices of ch2 in 8 bits, and in 12-in-16 bits with junk high bits and a
+// rescale; and what the reader makes of them uncompressed.
+struct CodecSeries {
+  isc::Volume v8, v16, plain8, plain16;
+};
+CodecSeries codec_series(const std::string& d) {
+  CodecSeries c;
+  c.v8 = ch2_part(75, 3);
+  c.v16 = ch2_part(70, 3, isc::VoxelType::I16, 13, -1500);
+  write_series(c.v8, d + "/u8", "");
+  write_series(c.v16, d + "/i16", "--bits-stored 12 --garbage-high-bits --slope 2 --intercept -1024");
+  c.plain8 = isc::convert::read_dicom_series(d + "/u8");
+  c.plain16 = isc::convert::read_dicom_series(d + "/i16");
+  return c;
+}
+
 // Lossless JPEG (ITU-T T.81 process 14) as DCMTK's and GDCM's encoders write
 // it: every predictor, 8 and 12-in-16 bits with junk high bits, a point
 // transform, an enhanced multi-frame file.
@@ -612,12 +629,8 @@ TEST(Dicom, LosslessJpegSeriesReadLikeTheirUncompressedSeries) {
   REQUIRE_INPUTS();
   if (sh("command -v dcmcjpeg > /dev/null") != 0) GTEST_SKIP() << "dcmcjpeg (Debian dcmtk) is absent";
   const std::string d = tmpdir();
-  const isc::Volume v8 = ch2_part(75, 3);
-  const isc::Volume v16 = ch2_part(70, 3, isc::VoxelType::I16, 13, -1500);
-  write_series(v8, d + "/u8", "");
-  write_series(v16, d + "/i16", "--bits-stored 12 --garbage-high-bits --slope 2 --intercept -1024");
-  const isc::Volume plain8 = isc::convert::read_dicom_series(d + "/u8");
-  const isc::Volume plain16 = isc::convert::read_dicom_series(d + "/i16");
+  const CodecSeries cs = codec_series(d);
+  const isc::Volume &v16 = cs.v16, &plain8 = cs.plain8, &plain16 = cs.plain16;
   const std::vector<std::string> options = {"+e1",         "+el +sv 1", "+el +sv 2", "+el +sv 3",
                                             "+el +sv 4",   "+el +sv 5", "+el +sv 6", "+el +sv 7"};
   for (size_t n = 0; n < options.size(); ++n) {
@@ -702,13 +715,9 @@ TEST(Dicom, JpegLsAndJpeg2000SeriesReadLikeTheirUncompressedSeries) {
   if (sh("command -v dcmcjpls > /dev/null && command -v gdcmconv > /dev/null") != 0)
     GTEST_SKIP() << "dcmcjpls (Debian dcmtk) or gdcmconv (libgdcm-tools) is absent";
   const std::string d = tmpdir();
-  const isc::Volume v8 = ch2_part(75, 3);
-  const isc::Volume v16 = ch2_part(70, 3, isc::VoxelType::I16, 13, -1500);
-  write_series(v8, d + "/u8", "");
-  write_series(v16, d + "/i16", "--bits-stored 12 --garbage-high-bits --slope 2 --intercept -1024");
-  const isc::Volume plain8 = isc::convert::read_dicom_series(d + "/u8");
-  const isc::Volume plain16 = isc::convert::read_dicom_series(d + "/i16");
-  ASSERT_TRUE(plain8.data == v8.data);
+  const CodecSeries cs = codec_series(d);
+  const isc::Volume &v16 = cs.v16, &plain8 = cs.plain8, &plain16 = cs.plain16;
+  ASSERT_TRUE(plain8.data == cs.v8.data);
   const std::vector<std::pair<std::string, std::string>> tools = {
       {"dcmcjpls", "DCMTK JPEG-LS"}, {"gdcmconv --jpegls", "GDCM JPEG-LS"}, {"gdcmconv --j2k", "GDCM JPEG 2000"}};
   for (size_t n = 0; n < tools.size(); ++n) {
