@@ -538,17 +538,34 @@ def dicom_seeds():
              ("rle_u8", "uint8", 1, "--syntax rle"),
              ("multiframe_rle", "uint16", 2, "--multiframe --syntax rle")]
     with tempfile.TemporaryDirectory() as tmp:
-        for name, dtype, size, opts in cases:
+        def series(name, dims, dtype, size, opts):
+            """A series of 2 slices by make_dicom_series.py: its folder and sorted file names."""
             raw = os.path.join(tmp, name + ".raw")
             with open(raw, "wb") as f:
-                f.write(ramp(8 * 6 * 2, size))
+                f.write(ramp(dims[0] * dims[1] * 2, size))
             out = os.path.join(tmp, name)
-            subprocess.run(["/usr/bin/python3", script, raw, out, "--dims", "8,6,2", "--dtype", dtype,
+            subprocess.run(["/usr/bin/python3", script, raw, out, "--dims", "%d,%d,2" % dims, "--dtype", dtype,
                             "--uid", "1.2.826.0.1.3680043.10.1234." + str(len(name))] + opts.split(), check=True)
-            files = sorted(os.listdir(out))
+            return out, sorted(os.listdir(out))
+
+        def put_pair(seed, a, b):
+            """A dicom seed: a mode byte, the first file's length, the files."""
+            put("dicom", seed, bytes([0]) + struct.pack("<H", len(a)) + a + b)
+
+        def compressed(name, tag, argv, out, files):
+            """The first two files of a series through an encoder, as one seed."""
+            coded = []
+            for fname in files[:2]:
+                dst = os.path.join(tmp, name + "_" + tag + "_" + fname)
+                subprocess.run(argv + [os.path.join(out, fname), dst], check=True)
+                coded.append(open(dst, "rb").read())
+            return coded[0], coded[1] if len(coded) > 1 else b""
+
+        for name, dtype, size, opts in cases:
+            out, files = series(name, (8, 6), dtype, size, opts)
             a = open(os.path.join(out, files[0]), "rb").read()
             b = open(os.path.join(out, files[1]), "rb").read() if len(files) > 1 else b""  # multi-frame: one file
-            put("dicom", name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
+            put_pair(name, a, b)
             # The same files compressed by DCMTK's and GDCM's encoders (Debian
             # dcmtk, libgdcm-tools), when they are here: lossless JPEG, JPEG-LS
             # and JPEG 2000.
@@ -558,29 +575,12 @@ def dicom_seeds():
                 encoders = (("jpeg_sv1", ["dcmcjpeg", "+e1"]), ("jpeg_sv6", ["dcmcjpeg", "+el", "+sv", "6"]),
                             ("jls", ["dcmcjpls"]))
                 for tag, argv in encoders:
-                    if not shutil.which(argv[0]):
-                        continue
-                    coded = []
-                    for fname in files[:2]:
-                        dst = os.path.join(tmp, name + "_" + tag + "_" + fname)
-                        subprocess.run(argv + [os.path.join(out, fname), dst], check=True)
-                        coded.append(open(dst, "rb").read())
-                    a, b = coded[0], coded[1] if len(coded) > 1 else b""
-                    put("dicom", tag + "_" + name, bytes([0]) + struct.pack("<H", len(a)) + a + b)
+                    if shutil.which(argv[0]):
+                        put_pair(tag + "_" + name, *compressed(name, tag, argv, out, files))
         # JPEG 2000 by GDCM's encoder: two 32 x 32 slices of 8 and of 12-in-16 bits.
         if shutil.which("gdcmconv"):
             for name, dtype, size, opts in (("j2k_u8", "uint8", 1, ""), ("j2k_bits12", "int16", 2, "--bits-stored 12")):
-                raw = os.path.join(tmp, name + ".raw")
-                with open(raw, "wb") as f:
-                    f.write(ramp(32 * 32 * 2, size))
-                out = os.path.join(tmp, name)
-                subprocess.run(["/usr/bin/python3", script, raw, out, "--dims", "32,32,2", "--dtype", dtype,
-                                "--uid", "1.2.826.0.1.3680043.10.1234." + str(len(name))] + opts.split(), check=True)
-                coded = []
-                for fname in sorted(os.listdir(out))[:2]:
-                    dst = os.path.join(tmp, name + "_" + fname)
-                    subprocess.run(["gdcmconv", "--j2k", os.path.join(out, fname), dst], check=True)
-                    coded.append(open(dst, "rb").read())
-                put("dicom", name, bytes([0]) + struct.pack("<H", len(coded[0])) + coded[0] + coded[1])
+                out, files = series(name, (32, 32), dtype, size, opts)
+                put_pair(name, *compressed(name, "j2k", ["gdcmconv", "--j2k"], out, files))
 
 dicom_seeds()
