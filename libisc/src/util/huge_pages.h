@@ -63,10 +63,10 @@ inline void advise_huge_pages(const void* p, size_t bytes) {
 // mapped, below it from operator new), and a freed one is kept by its thread
 // for the next decode, up to kCacheCap bytes in all. Without that, glibc
 // hands the freed blocks of a decode back to the system (its dynamic mmap and
-// trim thresholds), and the next decode page-faults on all of them again: on
-// the CI's VM about 8 us per 4 KiB page, more than half of the decode time
-// of a small surface (scct: 640 faults per decode, 10.0 ms against 4.7 ms
-// with the blocks kept, in a loop of decodes).
+// trim thresholds), and the next decode page-faults on all of them again,
+// more than half of the decode time of a small surface on the CI's VM (scct:
+// 640 faults per decode, 10.0 ms against 4.7 ms with the blocks kept, in a
+// loop of decodes).
 inline constexpr size_t kCacheMin = size_t(1) << 16;
 inline constexpr size_t kCacheCap = size_t(32) << 20;
 inline constexpr size_t kCacheSlots = 32;
@@ -101,7 +101,7 @@ inline void release_block(void* p, size_t cls) noexcept {
 }
 
 // The blocks a thread keeps: trivially destructible, so that it can be used
-// until the thread ends; `Releaser` gives the blocks back then.
+// until the thread ends; BlockCacheReleaser gives the blocks back then.
 struct BlockCache {
   void* p[kCacheSlots];
   size_t cls[kCacheSlots];
