@@ -269,9 +269,15 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);
     const double tscale = 1.0 / double(uint32_t(1) << tbits);
     const auto& M = grid.affine.m;
-    if (!count_only) resize_huge(res.mesh.positions, size_t(V) * 3);
+    // Every point's three possible vertices are computed and stored, and the
+    // cursor moves past those of its crossed edges only: which edges a point
+    // has varies point by point, and branching on it costs more than the
+    // arithmetic. Room for two spare vertices past the end.
+    if (!count_only) resize_huge(res.mesh.positions, size_t(V) * 3 + 6);
     float* out = res.mesh.positions.data();
-    const uint16_t* q = list.tcodes.data();
+    const uint16_t* const q = list.tcodes.data();
+    const size_t q_last = V ? size_t(V) - 1 : 0;  // reads for edges a point does not have stay in the list
+    size_t qi = 0;
     uint32_t v = 0;
     for (size_t p = 0; p < P; ++p) {
       const auto& pt = list.points[p];
@@ -280,19 +286,23 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
           Bucketed{uint64_t(v) | uint64_t(sym) << 28 | uint64_t(pt[0]) << 31 | uint64_t(pt[1]) << 46};
       v += kBits3[sym];
       if (count_only) continue;
-      for (int a = 0; a < 3; ++a) {
-        if (!(sym & (1u << a))) continue;
-        double x[3] = {double(pt[0]), double(pt[1]), double(pt[2])};
-        x[a] += (double(*q++) + 0.5) * tscale;  // t^ = (q + 1/2) / 2^m, exact
-        for (int r = 0; r < 3; ++r) {  // §11.4 evaluation order, each step rounded, no FMA
-          double w = M[r][0] * x[0];
-          w = w + M[r][1] * x[1];
-          w = w + M[r][2] * x[2];
-          w = w + M[r][3];
-          *out++ = float(w);
-        }
-      }
+      const uint32_t s0 = sym & 1u, s1 = (sym >> 1) & 1u, s2 = sym >> 2;
+      const size_t i1 = qi + s0, i2 = i1 + s1;
+      // t^ = (q + 1/2) / 2^m, exact, on the edge's own axis.
+      const double t0 = (double(q[std::min(qi, q_last)]) + 0.5) * tscale;
+      const double t1 = (double(q[std::min(i1, q_last)]) + 0.5) * tscale;
+      const double t2 = (double(q[std::min(i2, q_last)]) + 0.5) * tscale;
+      qi = i2 + s2;
+      const double x0 = double(pt[0]), x1 = double(pt[1]), x2 = double(pt[2]);
+      // §11.4 evaluation order, each step rounded, no FMA.
+      for (int r = 0; r < 3; ++r) out[r] = float(((M[r][0] * (x0 + t0) + M[r][1] * x1) + M[r][2] * x2) + M[r][3]);
+      out += 3 * s0;
+      for (int r = 0; r < 3; ++r) out[r] = float(((M[r][0] * x0 + M[r][1] * (x1 + t1)) + M[r][2] * x2) + M[r][3]);
+      out += 3 * s1;
+      for (int r = 0; r < 3; ++r) out[r] = float(((M[r][0] * x0 + M[r][1] * x1) + M[r][2] * (x2 + t2)) + M[r][3]);
+      out += 3 * s2;
     }
+    if (!count_only) res.mesh.positions.resize(size_t(V) * 3);
   }
 
   Slice sl[2];
