@@ -232,7 +232,7 @@ class Walker {
       }
       BitModel mode_model;
       tmode_ = dec[2]->decode(mode_model);
-      if (tmode_) tree_.assign(tree_models, BitModel{});
+      if (tmode_) tree_.assign(tree_models, BitModel{}), tree_decode_ = tree_decoder(m_);
       // The decoder walks the structure (streams 0 and 1) first and then the
       // q-values (stream 2) point by point: each pass is a tighter loop, and
       // the streams are independent. The walk of §6.4.6 interleaves them, so
@@ -691,9 +691,10 @@ class Walker {
           node = 2 * node + uint32_t(b);
         }
       } else {
-        for (int i = m_ - 1; i >= 0; --i) node = 2 * node + uint32_t(dec[2]->decode(model(node)));
-        out.tcodes.push_back(uint16_t(node - uint32_t(M_)));
-        rec[size_t(idx) + 1].q[A] = out.tcodes.back();
+        (void)node;
+        const uint16_t q = tree_decode_(dec[2], models + top, models + mid, models + deep);
+        out.tcodes.push_back(q);
+        rec[size_t(idx) + 1].q[A] = q;
         return;
       }
     }
@@ -742,6 +743,28 @@ class Walker {
     out.tcodes.push_back(uint16_t(q));
     rec[size_t(idx) + 1].q[A] = uint16_t(q);
   }
+
+  // §6.4.5 mode 1: the q-value's m bits, most significant first. Before bit
+  // i the node has i bits below its leading 1, so it is below 16 (the tree of
+  // the bucket and class) for i < 4 and below 256 (that of the class) for
+  // i < 8; with m a template parameter the loop unrolls into straight code
+  // whose model bases are constants.
+  template <int kM>
+  static uint16_t tree_decode(RangeDecoder* d, BitModel* top, BitModel* mid, BitModel* deep) {
+    uint32_t node = 1;
+#pragma GCC unroll 16
+    for (int i = 0; i < kM; ++i) node = 2 * node + uint32_t(d->decode((i < 4 ? top : i < 8 ? mid : deep)[node]));
+    return uint16_t(node - (uint32_t(1) << kM));
+  }
+  using TreeDecodeFn = uint16_t (*)(RangeDecoder*, BitModel*, BitModel*, BitModel*);
+  static TreeDecodeFn tree_decoder(int m) {
+    static constexpr TreeDecodeFn kFns[17] = {
+        nullptr,          &tree_decode<1>,  &tree_decode<2>,  &tree_decode<3>,  &tree_decode<4>,  &tree_decode<5>,
+        &tree_decode<6>,  &tree_decode<7>,  &tree_decode<8>,  &tree_decode<9>,  &tree_decode<10>, &tree_decode<11>,
+        &tree_decode<12>, &tree_decode<13>, &tree_decode<14>, &tree_decode<15>, &tree_decode<16>};
+    return kFns[m];
+  }
+  TreeDecodeFn tree_decode_ = nullptr;
 
   std::array<uint32_t, 3> dims_;
   int d_, m_;
