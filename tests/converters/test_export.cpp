@@ -1,8 +1,10 @@
-// Mesh export (converters/include/isc/convert/mesh_export.h): glTF through
+// Mesh export (converters/include/isc/convert/mesh_export.h): glTF read back through
 // tinygltf's own loader, OBJ and VRML text, atomic output, and the exit
 // codes of isc2gltf / isc2obj / isc2vrml. The third-party reader checks
 // (Khronos glTF-Validator, three.js) are the CTest tests converters.readers.*.
 #include <dirent.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -846,6 +848,59 @@ TEST(ExportAtomic, UnwritableFolderIsIoAndLeavesNothing) {
     EXPECT_TRUE(TempDir::list(ro).empty());
   }
   EXPECT_EQ(dir.list(), (std::vector<std::string>{"file"})) << "temporary files left";
+}
+
+// A full disk, simulated with RLIMIT_FSIZE (writes past it fail with EFBIG):
+// every glTF output is an Io error naming its path, and nothing is left, not
+// even the .bin of a .gltf whose buffer was written first.
+TEST(ExportAtomic, FullDiskIsIoAndLeavesNothing) {
+  TempDir dir;
+  struct rlimit old;
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  if (old.rlim_cur != RLIM_INFINITY && old.rlim_cur < (1 << 20)) GTEST_SKIP() << "file size limit already low";
+  // A strip of 40,000 triangles: 480 kB of positions and indices.
+  Mesh m;
+  for (uint32_t i = 0; i < 20002; ++i) {
+    m.positions.insert(m.positions.end(), {float(i / 2), float(i % 2), 0.5f});
+    if (i >= 2) m.triangles.insert(m.triangles.end(), {i - 2 + i % 2, i - 1 - i % 2, i});
+  }
+  struct Case {
+    const char* name;
+    bool embed;
+    std::string failing;  // the file whose write fails
+  };
+  const std::vector<Case> cases = {
+      {"a.glb", false, "a.glb"}, {"b.gltf", false, "b.bin"}, {"c.gltf", true, "c.gltf"}};
+  void (*old_handler)(int) = ::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit low = old;
+  low.rlim_cur = 64 * 1024;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &low), 0);
+  std::vector<std::pair<ErrorCode, std::string>> got;
+  for (const Case& c : cases) {
+    ExportOptions o;
+    o.embed_buffer = c.embed;
+    try {
+      isc::convert::export_meshes({{"strip", &m}}, dir / c.name, o);
+      got.push_back({ErrorCode::OutputExists, "no error"});  // not Io: reported below
+    } catch (const Error& e) {
+      got.push_back({e.code(), e.what()});
+    }
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  ::signal(SIGXFSZ, old_handler);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    EXPECT_EQ(got[k].first, ErrorCode::Io) << cases[k].name << ": " << got[k].second;
+    EXPECT_NE(got[k].second.find(dir / cases[k].failing), std::string::npos) << got[k].second;
+  }
+  EXPECT_EQ(dir.list(), std::vector<std::string>{}) << "partial or temporary files left";
+  // The same exports without the limit: valid files.
+  for (const Case& c : cases) {
+    ExportOptions o;
+    o.embed_buffer = c.embed;
+    isc::convert::export_meshes({{"strip", &m}}, dir / c.name, o);
+    const tinygltf::Model g = load_gltf(dir / c.name);
+    EXPECT_EQ(index_data(g, g.meshes.at(0).primitives.at(0).indices), m.triangles) << c.name;
+  }
 }
 
 // ---- argument checks -------------------------------------------------------------------------
