@@ -273,7 +273,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
     // cursor moves past those of its crossed edges only: which edges a point
     // has varies point by point, and branching on it costs more than the
     // arithmetic. Room for two spare vertices past the end.
-    if (!count_only) resize_huge(res.mesh.positions, size_t(V) * 3 + 6);
+    if (!count_only) resize_huge_prefaulted(res.mesh.positions, size_t(V) * 3 + 6);
     float* out = res.mesh.positions.data();
     const uint16_t* const q = list.tcodes.data();
     const size_t q_last = V ? size_t(V) - 1 : 0;  // reads for edges a point does not have stay in the list
@@ -338,7 +338,7 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
   auto& tris = res.mesh.triangles;
   // Two triangles' room past the end: a cell always writes two (most have one
   // or two) and moves the cursor by its count.
-  if (!count_only) resize_huge(tris, size_t(expected_triangles) * 3 + 6);
+  if (!count_only) resize_huge_prefaulted(tris, size_t(expected_triangles) * 3 + 6);
   uint32_t* tri_out = tris.data();
   uint32_t* const tri_end = tris.data() + (count_only ? 0 : size_t(expected_triangles) * 3);
   // Triangles beyond the header's count: counted, not written (the caller

@@ -219,6 +219,32 @@ void resize_huge(std::vector<T, A>& v, size_t n) {
   v.resize(n);
 }
 
+// Maps the pages of [p, p + bytes) in one call (MADV_POPULATE_WRITE, Linux
+// 5.14 and later; elsewhere nothing), instead of one page fault per page as
+// they are first written. For a buffer that is about to be written whole: the
+// decoded mesh, whose std::vector storage is fresh memory in a process's first
+// decode. On the 2-core VM of our CI this takes 5 ms off the first decode of
+// ch2 skin (85 -> 80 ms), whose mesh is 20 MB.
+inline void prefault(const void* p, size_t bytes) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+  if (bytes < kHugeAllocMin) return;
+  const uintptr_t lo = (reinterpret_cast<uintptr_t>(p) + 4095) & ~uintptr_t(4095);
+  const uintptr_t hi = (reinterpret_cast<uintptr_t>(p) + bytes) & ~uintptr_t(4095);
+  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_POPULATE_WRITE);  // a hint: errors ignored
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
+// resize_huge() of a buffer that is then written whole, its pages mapped first.
+template <class T, class A>
+void resize_huge_prefaulted(std::vector<T, A>& v, size_t n) {
+  reserve_huge(v, n);
+  prefault(v.data(), v.capacity() * sizeof(T));
+  v.resize(n);
+}
+
 }  // namespace isc::detail
 
 #endif
