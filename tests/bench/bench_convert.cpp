@@ -40,7 +40,8 @@ void run_export(benchmark::State& state, const isc::File* f, std::string ext) {
   const std::string out = g_dir + "/out" + ext;
   isc::convert::ExportOptions o;
   o.overwrite = true;
-  size_t tris = f->surfaces[0].triangle_count;
+  size_t tris = 0;
+  for (const isc::Surface& s : f->surfaces) tris += s.triangle_count;
   for (auto _ : state) isc::convert::export_file(*f, out, o);
   state.counters["triangles/s"] = benchmark::Counter(double(tris), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["output_MB"] = double(file_size(out)) / 1e6;
@@ -93,6 +94,13 @@ int main(int argc, char** argv) {
   isc::convert::export_file(file, obj, xo);
   for (std::string ext : {".glb", ".obj", ".wrl"})
     benchmark::RegisterBenchmark(("export" + ext).c_str(), run_export, &file, ext)->Unit(benchmark::kMillisecond);
+  // Two surfaces (ch2 skin and white matter; fuel 50 and 150 with --smoke): export_file
+  // decodes them on two threads.
+  eo.isovalues = {iso, smoke ? 150.0 : 100.0};
+  static isc::File two = isc::encode(isc::read_volume(path), eo);
+  benchmark::RegisterBenchmark("export.glb/two_surfaces", run_export, &two, std::string(".glb"))
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();  // the helper thread's CPU time is not the main thread's
   benchmark::RegisterBenchmark("obj_to_isc/transcode", run_transcode, &obj)->Unit(benchmark::kMillisecond);
   int n = int(args.size());
   benchmark::Initialize(&n, args.data());

@@ -433,6 +433,34 @@ TEST(ExportGltf, EmptySurfacesAreOmittedAndNamesStayUnique) {
   EXPECT_FALSE(exists(dir / "empty.bin"));
 }
 
+// export_file decodes the surfaces in parallel; the result and the error are
+// those of decoding them in order: the first failing surface is reported.
+TEST(ExportGltf, SurfacesDecodedInParallelAsInOrder) {
+  TempDir dir;
+  isc::File f = sphere_file({100, 128, 160, 200});
+  const ExportSummary s = isc::convert::export_file(f, dir / "all.glb", {});
+  ASSERT_EQ(s.objects.size(), 4u);
+  const tinygltf::Model m = load_gltf(dir / "all.glb");
+  ASSERT_EQ(m.meshes.size(), 4u);
+  for (size_t k = 0; k < 4; ++k)
+    EXPECT_EQ(index_data(m, m.meshes[k].primitives.at(0).indices), isc::decode(f, k).triangles) << k;
+
+  // Surfaces 1 and 3 claim one point more than their streams hold.
+  for (size_t k : {size_t(1), size_t(3)}) ++f.surfaces[k].point_count;
+  for (size_t k : {size_t(1), size_t(3)}) EXPECT_THROW(isc::decode(f, k), Error) << k;
+  for (int run = 0; run < 20; ++run) {  // whichever thread finishes first
+    try {
+      isc::convert::export_file(f, dir / "bad.glb", {});
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("surface 1"), std::string::npos) << what;
+      EXPECT_EQ(what.find("surface 3"), std::string::npos) << what;
+    }
+  }
+  EXPECT_FALSE(exists(dir / "bad.glb"));
+}
+
 // The sRGB transfer function decoded (IEC 61966-2-1), for the expected factors.
 double linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
 

@@ -1,7 +1,9 @@
 // libisc converters — writing decoded isosurfaces as glTF 2.0, OBJ or VRML97.
 //
-// export_file() decodes the surfaces of an .isc file (isc::decode) and writes
-// them to one mesh file; export_meshes() writes meshes that are already
+// export_file() decodes the surfaces of an .isc file (isc::decode; several
+// surfaces on up to one thread per core, the error being that of the first
+// failing surface in file order) and writes them to one mesh file;
+// export_meshes() writes meshes that are already
 // decoded (what `isc decode -o x.glb` holds). The format follows the output
 // path's extension, case-insensitively:
 //   .glb   glTF 2.0 binary: one buffer in the GLB BIN chunk.
