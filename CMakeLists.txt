@@ -35,6 +35,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 include(GNUInstallDirs)
 find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)  # decode_surfaces(): one thread per core
 
 # Warnings for our own targets only.
 add_library(isc_warnings INTERFACE)

@@ -4,7 +4,6 @@ find_package(TinyGLTF REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(Threads REQUIRED)
 # DICOM JPEG 2000 and JPEG-LS frames (src/import/image_codecs.cpp).
 find_package(OpenJPEG REQUIRED)
 find_package(charls REQUIRED)
@@ -16,7 +15,7 @@ target_include_directories(isc_convert
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/libisc/src)
 # Debian ships tinygltf as a shared library (libtinygltf2d) with its CMake package.
-target_link_libraries(isc_convert PUBLIC isc PRIVATE TinyGLTF::TinyGLTF CGAL::CGAL nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(isc_convert PUBLIC isc PRIVATE TinyGLTF::TinyGLTF CGAL::CGAL nlohmann_json::nlohmann_json
                       ${OPENJPEG_LIBRARIES} charls $<BUILD_INTERFACE:isc_warnings>)
 target_include_directories(isc_convert SYSTEM PRIVATE ${OPENJPEG_INCLUDE_DIRS})
 target_compile_options(isc_convert PRIVATE -ffp-contract=off)

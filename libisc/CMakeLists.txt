@@ -5,7 +5,7 @@ add_library(isc::isc ALIAS isc)
 target_include_directories(isc
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(isc PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:isc_warnings>)
+target_link_libraries(isc PRIVATE ZLIB::ZLIB Threads::Threads $<BUILD_INTERFACE:isc_warnings>)
 # §11.4: decoded float positions are defined bit for bit; forbid fused multiply-add.
 target_compile_options(isc PRIVATE -ffp-contract=off)
 set_target_properties(isc PROPERTIES POSITION_INDEPENDENT_CODE ON VERSION ${PROJECT_VERSION} SOVERSION 0)

@@ -425,6 +425,42 @@ TEST(Codec, LargeDecoderBuffersAreWholeHugePages) {
 // decode (util/huge_pages.h): the next block of the same size class is the
 // same memory; another class, another thread or more than kCacheCap in all
 // get their own; and a decode after others gives the same mesh.
+// decode_surfaces(): the meshes of decode() in the order asked for, decoded
+// on several threads; the error of the first failing surface in that order.
+TEST(Codec, DecodeSurfacesIsDecodeOfEachAndReportsTheFirstFailure) {
+  File f = encode(sphere(40, 12), opts({80, 100, 128, 150, 170, 200}, 4));
+  const std::vector<size_t> order = {5, 0, 3, 1, 4, 2, 0};
+  const std::vector<Mesh> got = decode_surfaces(f, order);
+  ASSERT_EQ(got.size(), order.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    const Mesh want = decode(f, order[k]);
+    EXPECT_EQ(got[k].positions, want.positions) << k;
+    EXPECT_EQ(got[k].triangles, want.triangles) << k;
+  }
+  EXPECT_TRUE(decode_surfaces(f, {}).empty());
+
+  // Surfaces 2 and 4 claim one triangle more than they decode to.
+  for (size_t i : {size_t(2), size_t(4)}) ++f.surfaces[i].triangle_count;
+  const auto first_error = [&](const std::vector<size_t>& which) {
+    try {
+      decode_surfaces(f, which);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (int run = 0; run < 10; ++run) {  // whichever thread fails first
+    EXPECT_NE(first_error({0, 1, 2, 3, 4, 5}).find("surface 2"), std::string::npos);
+    EXPECT_NE(first_error({5, 4, 3, 2}).find("surface 4"), std::string::npos);
+  }
+  try {
+    decode_surfaces(f, {1, 4});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::TriangleCount) << e.what();
+  }
+}
+
 TEST(Codec, FreedDecoderBuffersAreReusedByTheirThreadUpToTheCap) {
   if (!ISC_HUGE_ALLOC) GTEST_SKIP() << "the block cache is off in this build (not Linux, or AddressSanitizer)";
   EXPECT_EQ(detail::block_class(detail::kCacheMin), detail::kCacheMin);

@@ -50,13 +50,12 @@ int run_decode(const DecodeArgs& a) {
     for (size_t i = 0; i < count; ++i) indices.push_back(i);
   }
 
-  std::vector<Mesh> meshes(indices.size());
+  progress.show(indices.size() == 1 ? std::string("decoding ...") : format("decoding %zu surfaces ...", indices.size()));
+  std::vector<Mesh> meshes = input_step(a.input, [&] { return decode_surfaces(file, indices); });
   std::vector<NamedMesh> named(indices.size());
   std::set<std::string> used;
   for (size_t k = 0; k < indices.size(); ++k) {
     const size_t i = indices[k];
-    progress.show(format("decoding surface %zu/%zu ...", k + 1, indices.size()));
-    meshes[k] = input_step(a.input, [&] { return decode(file, i); });
     std::string name = "iso_" + shortest(file.surfaces[i].isovalue);
     if (!used.insert(name).second) {
       name += "_" + std::to_string(i);  // two surfaces at the same isovalue

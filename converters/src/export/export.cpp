@@ -2,16 +2,12 @@
 // shared by the glTF, OBJ and VRML writers (gltf_writer.cpp, obj_writer.cpp,
 // vrml_writer.cpp).
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <functional>
 #include <set>
 #include <string>
-#include <system_error>
-#include <thread>
 
 #include "util/path.h"
 #include "export/export_internal.h"
@@ -347,44 +343,6 @@ ExportSummary export_meshes(const std::vector<NamedMesh>& meshes, const std::str
   }
   return write_prepared(detail::prepare(named, sources, options), format, out_path, options);
 }
-
-namespace {
-
-// The surfaces `indices` of `file`, decoded on up to one thread per core:
-// surfaces are independent (§6), and decode() only reads the file. The error
-// is the one a decode in order would throw: that of the first failing surface
-// in `indices`.
-std::vector<Mesh> decode_surfaces(const File& file, const std::vector<size_t>& indices) {
-  const size_t n = indices.size();
-  std::vector<Mesh> decoded(n);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<size_t> next{0};
-  const auto work = [&] {
-    for (size_t k; (k = next.fetch_add(1)) < n;) {
-      try {
-        decoded[k] = decode(file, indices[k]);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  const size_t workers = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> helpers;
-  for (size_t w = 1; w < workers; ++w) {
-    try {
-      helpers.emplace_back(work);
-    } catch (const std::system_error&) {
-      break;  // no more threads: this one does the rest
-    }
-  }
-  work();
-  for (std::thread& t : helpers) t.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
-  return decoded;
-}
-
-}  // namespace
 
 ExportSummary export_file(const File& file, const std::string& out_path, const ExportOptions& given) {
   const ExportFormat format = format_or_throw(out_path);

@@ -125,6 +125,12 @@ struct Mesh {
 // Decodes surface `index` of `file` into the canonical mesh of §11.
 Mesh decode(const File& file, size_t index);
 
+// decode(file, i) for each i of `indices`, in that order, on up to one thread
+// per core (the surfaces of a file are independent, §6). Throws what decode()
+// throws for the first failing surface in `indices`, as decoding them one
+// after the other would.
+std::vector<Mesh> decode_surfaces(const File& file, const std::vector<size_t>& indices);
+
 // True when m >= the bit depth of the integer voxel type (§8.2: the seed's
 // lossless setting). Always false for float types.
 bool tbits_reach_voxel_depth(VoxelType type, int tbits);
