@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -375,26 +376,22 @@ void write_gltf_json(const Prepared& p, const Layout& l, const std::string& out_
   if (!options.embed_buffer || p.meshes.empty()) {
     const std::string uri = uri_escape(base_name(bin_path));
     const std::string text = dump(document(p, l, options, separate_bin ? &uri : nullptr, objects), 2) + "\n";
+    std::optional<isc::detail::AtomicWriter> bw;
     if (separate_bin) {
-      isc::detail::AtomicWriter bw(bin_path, options.overwrite);
-      FileSink sink(bw);
+      bw.emplace(bin_path, options.overwrite);
+      FileSink sink(*bw);
       put_buffer(sink, p, l);
-      w.write(text.data(), text.size());
-      // The .bin first, so that a .gltf never appears without its buffer.
-      bw.commit();
-      try {
-        w.commit();
-      } catch (...) {
-        ::unlink(bin_path.c_str());
-        throw;
-      }
-      files->push_back(out_path);
-      files->push_back(bin_path);
-      return;
     }
     w.write(text.data(), text.size());
-    w.commit();
+    if (bw) bw->commit();  // the .bin first, so that a .gltf never appears without its buffer
+    try {
+      w.commit();
+    } catch (...) {
+      if (bw) ::unlink(bin_path.c_str());
+      throw;
+    }
     files->push_back(out_path);
+    if (bw) files->push_back(bin_path);
     return;
   }
   // Embedded: the document with a placeholder uri, written around the
