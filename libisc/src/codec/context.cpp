@@ -232,7 +232,7 @@ class Walker {
       }
       BitModel mode_model;
       tmode_ = dec[2]->decode(mode_model);
-      if (tmode_) tree_.assign(tree_models, BitModel{}), tree_decode_ = tree_decoder(m_);
+      if (tmode_) tree_.assign(tree_models, BitModel{}), tree_fn_ = tree_decoder(m_);
       // The decoder walks the structure (streams 0 and 1) first and then the
       // q-values (stream 2) point by point: each pass is a tighter loop, and
       // the streams are independent. The walk of §6.4.6 interleaves them, so
@@ -680,10 +680,10 @@ class Walker {
       BitModel* const models = tree_.data();
       const size_t top = size_t((qh >> (m_ > 4 ? m_ - 4 : 0)) * kTContexts + ctx) * 16;
       const size_t mid = kTopModels + size_t(ctx) * kMidNodes, deep = kTopModels + size_t(kTContexts) * kMidNodes;
-      const auto model = [&](uint32_t n) -> BitModel& { return models[(n < 16 ? top : n < 256 ? mid : deep) + n]; };
-      uint32_t node = 1;
       if constexpr (kEncode) {
         // The encoder codes the q-value in this mode and then, below, in mode 0.
+        const auto model = [&](uint32_t n) -> BitModel& { return models[(n < 16 ? top : n < 256 ? mid : deep) + n]; };
+        uint32_t node = 1;
         const uint32_t qt = in->tcodes[out.tcodes.size()];
         for (int i = m_ - 1; i >= 0; --i) {
           const int b = int(qt >> i) & 1;
@@ -691,8 +691,7 @@ class Walker {
           node = 2 * node + uint32_t(b);
         }
       } else {
-        (void)node;
-        const uint16_t q = tree_decode_(dec[2], models + top, models + mid, models + deep);
+        const uint16_t q = tree_fn_(dec[2], models + top, models + mid, models + deep);
         out.tcodes.push_back(q);
         rec[size_t(idx) + 1].q[A] = q;
         return;
@@ -764,7 +763,7 @@ class Walker {
         &tree_decode<12>, &tree_decode<13>, &tree_decode<14>, &tree_decode<15>, &tree_decode<16>};
     return kFns[m];
   }
-  TreeDecodeFn tree_decode_ = nullptr;
+  TreeDecodeFn tree_fn_ = nullptr;  // decoder, mode 1: tree_decode<m>
 
   std::array<uint32_t, 3> dims_;
   int d_, m_;

@@ -272,8 +272,8 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
     // Every point's three possible vertices are computed and stored, and the
     // cursor moves past those of its crossed edges only: which edges a point
     // has varies point by point, and branching on it costs more than the
-    // arithmetic. Room for two spare vertices past the end.
-    if (!count_only) resize_huge_prefaulted(res.mesh.positions, size_t(V) * 3 + 6);
+    // arithmetic. The last point may store one vertex past the end.
+    if (!count_only) resize_huge_prefaulted(res.mesh.positions, size_t(V) * 3 + 3);
     float* out = res.mesh.positions.data();
     const uint16_t* const q = list.tcodes.data();
     const size_t q_last = V ? size_t(V) - 1 : 0;  // reads for edges a point does not have stay in the list
