@@ -232,6 +232,30 @@ TEST(Context, HugeFaceGrid) {
   EXPECT_EQ(b.triangles, a.triangles);
 }
 
+// The decoder sizes its point arrays from the stream bytes (8 points per
+// byte, §6.4.6) and grows them when a surface needs more: a flat surface
+// costs far less than a bit per point, so its 90,000 points take many
+// doublings from the first guess. Points, symbols and mesh are those of
+// codec 1.
+TEST(Context, PointArraysGrowPastTheFirstGuess) {
+  Volume vol = make_volume<uint8_t>(300, 300, 40, VoxelType::U8,
+                                    [](uint32_t, uint32_t, uint32_t k) { return k >= 20 ? 200 : 0; });
+  File f1 = encode(vol, opts(100.0, 4, Codec::Deflate));
+  File f2 = encode(vol, opts(100.0, 4, Codec::Context));
+  const Surface& s = f2.surfaces[0];
+  ASSERT_EQ(s.point_count, 90000u);
+  const size_t bytes = s.stream[0].size() + s.stream[1].size() + s.stream[2].size();
+  ASSERT_LT(8 * bytes + 64, size_t(s.point_count) / 8) << "the first guess must be far too small";
+  detail::CodeList a = detail::decode_code_list(f1.grid, f1.surfaces[0], "deflate");
+  detail::CodeList b = detail::decode_code_list(f2.grid, s, "context");
+  EXPECT_EQ(b.points, a.points);
+  EXPECT_EQ(b.symbols, a.symbols);
+  EXPECT_EQ(b.tcodes, a.tcodes);
+  Mesh ma = decode(f1, 0), mb = decode(f2, 0);
+  EXPECT_EQ(mb.positions, ma.positions);
+  EXPECT_EQ(mb.triangles, ma.triangles);
+}
+
 // §6.4.7 golden bytes: the §13 example volume with codec 2. The Python
 // reference decoder (conformance/reference/isc_ref.py) decodes these same
 // bytes; the conformance vector valid/codec2_example.isc holds them.

@@ -226,6 +226,11 @@ class Walker {
       tree_.assign(tree_models, BitModel{});
       node(0, Pt{0, 0, 0});
     } else {
+      struct Trim {
+        Walker* w;
+        ~Trim() { w->trim_points(); }
+      } trim{this};
+      room_ = uint32_t(std::min(out.points.size(), rec.size() - 1));
       if (!dec[2]) {  // §6.4.8: stream 2 holds voxel values, decoded after the walk
         node(0, Pt{0, 0, 0});
         return;
@@ -497,16 +502,53 @@ class Walker {
     if constexpr (kEncode) {
       if (sym != truth) fail_order();
     }
-    if (sym == 0) {
-      if (forced) fail_forced(pt());
-      return;
+    if constexpr (kEncode) {
+      if (sym == 0) {
+        if (forced) fail_forced(pt());
+        return;
+      }
+      k.any = true;
+      k.mask |= 1u << C;
+      k.sym[C] = uint8_t(sym);
+      k.idx[C] = int32_t(out.points.size());
+      const int32_t low[3] = {lower_index<C, 0>(k), lower_index<C, 1>(k), lower_index<C, 2>(k)};
+      add_point(pt(), sym, low);
+    } else {
+      // Whether a leaf is a point is as hard to predict as a decoded bit, so
+      // the decoder does not branch on it: every leaf is written to the slot
+      // of the next point, and the count moves on only for a point.
+      const int is_pt = sym != 0;
+      if (forced & !is_pt) fail_forced(pt());
+      k.any |= is_pt != 0;
+      k.mask |= unsigned(is_pt) << C;
+      k.sym[C] = uint8_t(sym);
+      const uint32_t n = np_;
+      k.idx[C] = int32_t(n) | -int32_t(!is_pt);
+      const int32_t low[3] = {lower_index<C, 0>(k), lower_index<C, 1>(k), lower_index<C, 2>(k)};
+      if (n == room_) grow();
+      out.points[n] = pt();
+      out.symbols[n] = uint8_t(sym);
+      rec[size_t(n) + 1] = Rec{{low[0], low[1], low[2]}, {0, 0, 0}, uint8_t(sym), 0};
+      np_ = n + uint32_t(is_pt);
+      edges_ += uint32_t(popcount3(unsigned(sym)));
+      if ((np_ > plimit_) | (edges_ > elimit_)) fail_counts();
     }
-    k.any = true;
-    k.mask |= 1u << C;
-    k.sym[C] = uint8_t(sym);
-    k.idx[C] = int32_t(out.points.size());
-    const int32_t low[3] = {lower_index<C, 0>(k), lower_index<C, 1>(k), lower_index<C, 2>(k)};
-    add_point(pt(), sym, low);
+  }
+
+  // Decoder: room for the next point's slot, doubling up to the header's
+  // point count (and the one slot past it that the check above needs).
+  [[gnu::noinline]] void grow() {
+    const size_t want = std::max<size_t>(size_t(np_) + 1, std::min<size_t>(2 * size_t(room_) + 64, size_t(plimit_) + 1));
+    resize_huge(out.points, want);
+    resize_huge(out.symbols, want);
+    resize_huge(rec, want + 1);
+    room_ = uint32_t(want);
+  }
+  // Decoder: the point arrays cut to the points decoded.
+  void trim_points() {
+    out.points.resize(np_);
+    out.symbols.resize(np_);
+    rec.resize(size_t(np_) + 1);
   }
 
   // One coded symbol bit (§6.4.4 rule 3), as the bit at position A.
@@ -536,6 +578,10 @@ class Walker {
                     std::to_string(p[2] & ~1u) + ") decodes no point, but the node's bit is 1 (§6.4.4)",
                 off);
   }
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_counts() const {
+    if (np_ > plimit_) fail_points();
+    fail_edges();
+  }
   [[noreturn, gnu::cold, gnu::noinline]] void fail_points() const {
     throw Error(ErrorCode::OctreeCount,
                 name + ": codec-2 streams yield more than point_count = " + std::to_string(plimit_) +
@@ -558,25 +604,18 @@ class Walker {
 
   // A point: record it, then its q-values (§6.4.5).
   void add_point(const Pt& p, int sym, const int32_t low[3]) {
-    if constexpr (!kEncode) {
-      if (out.points.size() >= plimit_) fail_points();
-      edges_ += uint32_t(popcount3(unsigned(sym)));
-      if (edges_ > elimit_) fail_edges();
-    }
     const int32_t idx = int32_t(out.points.size());
     out.points.push_back(p);
     out.symbols.push_back(uint8_t(sym));
     rec.push_back(Rec{{low[0], low[1], low[2]}, {0, 0, 0}, uint8_t(sym), 0});
-    if constexpr (kEncode) {
-      tvalues_of(idx, unsigned(sym));
-      ++cursor_;
-    }
+    tvalues_of(idx, unsigned(sym));
+    ++cursor_;
   }
 
   // The decoder's second pass: the q-values of the points decoded so far, in
   // point order and x, y, z within a point (§6.4.5).
   void tvalues() {
-    const size_t n = rec.size() - 1;
+    const size_t n = np_;
     for (size_t idx = 0; idx < n; ++idx) tvalues_of(int32_t(idx), rec[idx + 1].sym);
   }
   // The q-values of point idx with symbol sym, x, y, z in this order.
@@ -771,6 +810,8 @@ class Walker {
   uint32_t plimit_, elimit_;
   size_t cursor_ = 0;
   uint64_t edges_ = 0;  // decoder: edges the symbols name so far
+  uint32_t np_ = 0;     // decoder: points so far
+  uint32_t room_ = 0;   // decoder: slots of out.points, out.symbols and rec (from 1)
   int tmode_ = 0;
   std::vector<BitModel> tree_;  // mode 1 (§6.4.5): top, mid and deep nodes
   static constexpr size_t kTopModels = size_t(16) * kTContexts * 16;  // 16 buckets x 27 classes x nodes 0..15
@@ -838,9 +879,9 @@ CodeList context_decode(const Grid& grid, const Surface& s, const std::string& n
     const uint64_t bytes = uint64_t(s.stream[0].size()) + s.stream[1].size() + s.stream[2].size();
     const size_t np = size_t(std::min<uint64_t>(s.point_count, 8 * bytes + 64));
     const size_t ne = size_t(std::min<uint64_t>(s.edge_count, 3 * uint64_t(np)));
-    reserve_huge(w->out.points, np);
-    reserve_huge(w->out.symbols, np);
-    reserve_huge(w->rec, np + 1);
+    resize_huge(w->out.points, np + 1);  // + 1: the slot a leaf after the last point writes
+    resize_huge(w->out.symbols, np + 1);
+    resize_huge(w->rec, np + 2);
     reserve_huge(w->out.tcodes, ne);
   }
   w->run();
