@@ -53,6 +53,11 @@ struct CaseTable {
   uint8_t ntri[64] = {};
 };
 
+// Triangles every cell writes; the cursor then moves past its own only. Most
+// cells have one to three: a loop over their count would be a mispredicted
+// branch per cell (3 was faster than 2 or 4 on ch2, heptane and AVM).
+constexpr int kWritten = 3;
+
 struct Tables {
   CaseTable cases[256];
   std::vector<std::array<uint8_t, 3>> tris;
@@ -189,7 +194,7 @@ const Tables& tables() {
         t.max_tris = std::max(t.max_tris, int(ct.ntri[combo]));
       }
     }
-    for (int n = 0; n < 2; ++n) t.tris.push_back({0, 0, 0});  // spare: polygonize reads two triangles of every case
+    for (int n = 0; n < kWritten; ++n) t.tris.push_back({0, 0, 0});  // spare: polygonize reads kWritten triangles of every case
   });
   return t;
 }
@@ -336,9 +341,9 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
   // Triangles go through a raw cursor into a buffer sized from the header's
   // count (§6: T <= 4E); vector::push_back costs three times as much here.
   auto& tris = res.mesh.triangles;
-  // Two triangles' room past the end: a cell always writes two (most have one
-  // or two) and moves the cursor by its count.
-  if (!count_only) resize_huge_prefaulted(tris, size_t(expected_triangles) * 3 + 6);
+  // kWritten triangles' room past the end: a cell always writes kWritten and
+  // moves the cursor by its count.
+  if (!count_only) resize_huge_prefaulted(tris, size_t(expected_triangles) * 3 + 3 * kWritten);
   uint32_t* tri_out = tris.data();
   uint32_t* const tri_end = tris.data() + (count_only ? 0 : size_t(expected_triangles) * 3);
   // Triangles beyond the header's count: counted, not written (the caller
@@ -457,13 +462,13 @@ PolygonizeResult polygonize(const Grid& grid, const CodeList& list, bool origin_
               continue;
             }
           }
-          const auto* t = &tab.tris[ct.offset[combo]];  // the table has two spare triangles at its end
-          for (int n = 0; n < 2; ++n) {
+          const auto* t = &tab.tris[ct.offset[combo]];  // the table has kWritten spare triangles at its end
+          for (int n = 0; n < kWritten; ++n) {
             tri_out[3 * n] = at[t[n][0]][i];
             tri_out[3 * n + 1] = at[t[n][tb]][i];
             tri_out[3 * n + 2] = at[t[n][tc]][i];
           }
-          for (int n = 2; n < nt; ++n) {
+          for (int n = kWritten; n < nt; ++n) {
             tri_out[3 * n] = at[t[n][0]][i];
             tri_out[3 * n + 1] = at[t[n][tb]][i];
             tri_out[3 * n + 2] = at[t[n][tc]][i];
