@@ -471,7 +471,7 @@ class Walker {
   // §6.4.4 the leaf of child number C of block k: its symbol, and the point
   // with its q-values when it is one.
   template <int C>
-  void leaf(Block& k) {
+  [[gnu::always_inline]] void leaf(Block& k) {
     if (!((k.ingrid >> C) & 1)) return;
     const bool forced = (C == k.last) & !k.any;  // §10.1: this leaf must be a point
     if (!forced) ++octree_bits;

@@ -19,6 +19,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #if defined(__linux__)
@@ -191,6 +193,18 @@ struct HugeAllocator {
     return static_cast<T*>(huge_alloc(n * sizeof(T)));
   }
   void deallocate(T* p, size_t n) noexcept { huge_free(p, n * sizeof(T)); }
+  // resize(n) and the count constructor default-initialize: trivial elements
+  // are left as they are, not zeroed. Every user of these buffers writes an
+  // element before it reads it, and zero-filling megabytes first only costs
+  // time. Elements given a value (assign(n, 0), push_back) get that value.
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
   template <class U>
   bool operator==(const HugeAllocator<U>&) const noexcept {
     return true;
