@@ -21,6 +21,7 @@
 #include <stdexcept>
 
 #include "codec/codelist.h"
+#include "codec/context.h"
 #include "codec/context_coder.h"
 #include "codec/voxel_values.h"
 #include "format/bytes.h"
@@ -1664,6 +1665,50 @@ void add_invalid_codec2(Suite& s) {
                  ++x.edge_count;
                  ++x.raw_size[2];
                }));
+  // §6.4.6 order: a point's q-values come after the point. Blob A in the first
+  // octant of a 16^3 grid gives the first c points of the list (the same
+  // points, symbols and q-values as a volume of A alone); stream 2 is the
+  // writer's stream 2 for A alone, in the file's mode, so it ends where the
+  // decisions of the first c points end. Point c breaks the count before its
+  // q-values are decoded: the count error, not a stream 2 cut short.
+  {
+    const auto blobs = [](bool with_b) {
+      return make_volume<uint8_t>({16, 16, 16}, VoxelType::U8, [with_b](auto i, auto j, auto k) {
+        const auto d = [&](double x, double y, double z) {
+          return std::sqrt((i - x) * (i - x) + (j - y) * (j - y) + (k - z) * (k - z));
+        };
+        double v = 128.0 + 30.0 * (3.0 - d(3.5, 3.6, 3.4));
+        if (with_b) v = std::max(v, 128.0 + 30.0 * (1.2 - d(11.5, 11.6, 11.4)));
+        return clampv<uint8_t>(v);
+      });
+    };
+    const File both = codec2_encode(blobs(true), {128}, 4), a = codec2_encode(blobs(false), {128}, 4);
+    const detail::CodeList first = detail::decode_code_list(a.grid, a.surfaces[0], "a");
+    const detail::CodeList full = detail::decode_code_list(both.grid, both.surfaces[0], "both");
+    const uint32_t c = uint32_t(first.points.size());
+    for (uint32_t n = 0; n < c; ++n)
+      if (full.points[n] != first.points[n] || full.symbols[n] != first.symbols[n])
+        die("codec2 count order: blob A is not the first points of the list");
+    const std::vector<uint8_t>& b2 = both.surfaces[0].stream[2];
+    const int mode = b2.size() >= 4 && (uint32_t(b2[0]) << 24 | uint32_t(b2[1]) << 16 | uint32_t(b2[2]) << 8 | b2[3]) >=
+                                           0xFFFFu * 0x8000u;  // §6.4.5: the first decision, p = 1/2
+    const std::vector<uint8_t> a_only = detail::context_encode_candidates(a.grid.dims, first, 4).tvalues[mode];
+    File fp = both, fe = both;
+    fp.surfaces[0].stream[2] = a_only;
+    fp.surfaces[0].point_count = c;
+    fp.surfaces[0].raw_size[1] = c;
+    fe.surfaces[0].stream[2] = a_only;
+    fe.surfaces[0].edge_count = uint32_t(first.tcodes.size() + size_t(__builtin_popcount(full.symbols[c])) - 1);
+    fe.surfaces[0].raw_size[2] = fe.surfaces[0].edge_count;
+    s.bad_decode("codec2_points_more_before_tvalues.isc",
+                 "§6.4.6: point c = P breaks P before its q-values; stream 2 holds only those of points 0..c-1 "
+                 "(blob A of a 16^3 grid, blob B after it)",
+                 ErrorCode::OctreeCount, fp);
+    s.bad_decode("codec2_edges_more_before_tvalues.isc",
+                 "§6.4.6: point c breaks E (one edge short) before its q-values; stream 2 holds only those of "
+                 "points 0..c-1 (as codec2_points_more_before_tvalues)",
+                 ErrorCode::SurfaceCounts, fe);
+  }
   // §6.4.4 rule 1: on a 2x2x2 grid the root is the 2-block; a symbol stream of
   // zero bytes decodes every coded bit as 0, and leaf (1,1,1) has no edge in the grid.
   Volume corner = make_volume<uint8_t>({2, 2, 2}, VoxelType::U8,

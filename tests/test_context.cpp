@@ -479,6 +479,58 @@ TEST_F(ContextErrors, EdgeCountTooSmallOrTooLarge) {
   }
 }
 
+// §6.4.6 order: the point that breaks point_count or edge_count comes after
+// the q-values of the points before it and before its own. Two blobs, A in the
+// first octant of a 16^3 grid and B in the last: A's points are the first c
+// points of the code list, with the same symbols, neighbours and q-values as
+// in a volume of A alone. Stream 2 is A's alone, in the file's mode: it ends
+// where the decisions of the first c points end. With the count one short
+// (or the edges of point c one short), the count error is reported, not a
+// stream 2 cut short by decoding point c's q-values.
+TEST(Context, CountErrorComesBeforeTheBreakingPointsQValues) {
+  int checked = 0;
+  for (const double ra : {2.4, 2.6, 2.8, 3.0, 3.2}) {
+    const auto field = [ra](bool with_b) {
+      return make_volume<uint8_t>(16, 16, 16, VoxelType::U8, [ra, with_b](uint32_t i, uint32_t j, uint32_t k) {
+        const auto d = [&](double x, double y, double z) { return std::sqrt((i - x) * (i - x) + (j - y) * (j - y) + (k - z) * (k - z)); };
+        double v = 128.0 + 30.0 * (ra - d(3.5, 3.6, 3.4));
+        if (with_b) v = std::max(v, 128.0 + 30.0 * (1.2 - d(11.5, 11.6, 11.4)));
+        return std::clamp(v, 0.0, 255.0);
+      });
+    };
+    const File both = encode(field(true), opts(128.0, 4, Codec::Context));
+    const File a = encode(field(false), opts(128.0, 4, Codec::Context));
+    const detail::CodeList full = detail::decode_code_list(both.grid, both.surfaces[0], "both");
+    const detail::CodeList first = detail::decode_code_list(a.grid, a.surfaces[0], "a");
+    const uint32_t c = uint32_t(first.points.size());
+    SCOPED_TRACE("ra=" + std::to_string(ra) + " c=" + std::to_string(c));
+    ASSERT_GT(full.points.size(), size_t(c));
+    for (uint32_t n = 0; n < c; ++n) {
+      ASSERT_EQ(full.points[n], first.points[n]);
+      ASSERT_EQ(full.symbols[n], first.symbols[n]);
+    }
+    const int mode = tvalue_mode(both.surfaces[0]);
+    ASSERT_GE(mode, 0);
+    const detail::ContextCandidates cand = detail::context_encode_candidates(a.grid.dims, first, 4);
+    for (const bool points : {true, false}) {
+      File f = both;
+      Surface& s = f.surfaces[0];
+      s.stream[2] = cand.tvalues[mode];
+      if (points) {
+        s.point_count = c;
+        s.raw_size[1] = c;
+      } else {
+        s.edge_count = uint32_t(first.tcodes.size()) + uint32_t(__builtin_popcount(full.symbols[c])) - 1;
+        s.raw_size[2] = s.edge_count;
+      }
+      Failure e = decode_failure(rewrite(f));
+      EXPECT_EQ(e.code, points ? ErrorCode::OctreeCount : ErrorCode::SurfaceCounts) << e.what;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 10);
+}
+
 // §6.4.5: a residual index of 2^m or more (k = m with a mantissa bit 1).
 TEST_F(ContextErrors, TValueOutOfRange) {
   Volume v = make_volume<uint8_t>(3, 3, 3, VoxelType::U8, [](uint32_t i, uint32_t j, uint32_t k) {

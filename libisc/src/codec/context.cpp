@@ -531,7 +531,7 @@ class Walker {
       rec[size_t(n) + 1] = Rec{{low[0], low[1], low[2]}, {0, 0, 0}, uint8_t(sym), 0};
       np_ = n + uint32_t(is_pt);
       edges_ += uint32_t(popcount3(unsigned(sym)));
-      if ((np_ > plimit_) | (edges_ > elimit_)) fail_counts();
+      if ((np_ > plimit_) | (edges_ > elimit_)) fail_counts(n);
     }
   }
 
@@ -578,8 +578,12 @@ class Walker {
                     std::to_string(p[2] & ~1u) + ") decodes no point, but the node's bit is 1 (§6.4.4)",
                 off);
   }
-  [[noreturn, gnu::cold, gnu::noinline]] void fail_counts() const {
-    if (np_ > plimit_) fail_points();
+  // The point that breaks a count is not one of the decoded points, whose
+  // q-values are decoded before the error is reported (run()).
+  [[noreturn, gnu::cold, gnu::noinline]] void fail_counts(uint32_t before) {
+    const bool points = np_ > plimit_;
+    np_ = before;
+    if (points) fail_points();
     fail_edges();
   }
   [[noreturn, gnu::cold, gnu::noinline]] void fail_points() const {
