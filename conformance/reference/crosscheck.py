@@ -14,9 +14,10 @@
    counts and sha256, invalid vectors must fail with the listed error name.
 5. Hand-made files breaking several rules at once: the ref must report the first rule in
    the order of §1.4, and isc must reject them naming a section that produces that code.
-4. Byte-mutation fuzzing (--fuzz N): both decoders must agree on accept/reject, and on
-   the mesh when both accept. (The CLI prints no error code name, so only the
-   accept/reject decision and, where the CLI names one, the byte offset are compared.)
+4. Mutation fuzzing (--fuzz N): byte flips, cuts, codec-1 stream edits, codec-2 counts and
+   stream ends. Both decoders must agree on accept/reject, on the error code when both
+   reject (the code `isc validate -q` names in brackets), and on the mesh when both accept;
+   where the CLI names a byte offset, it is compared too (reported, not required).
 
 Exit status 0 if everything matched, 1 otherwise.
 """
@@ -409,6 +410,59 @@ def mutate_streams(b, rng, apply=False):
     return bytearray(bytes(b[:o]) + chunk + bytes(b[o + 12 + L:]))
 
 
+def mutate_codec2(b, rng, apply=False):
+    """Edit one codec-2 SURF (P > 0): point_count or edge_count a little off (raw sizes kept to
+    §6.3), and/or a stream cut or extended by a few bytes; sizes and CRC fixed. The count errors
+    then meet stream ends near the breaking point (the §6.4.6 order of the walk and the q-values).
+    Returns the new file bytes (apply=True) or whether such a SURF exists."""
+    chunks = [c for c in _surf_chunks(b) if struct.unpack_from("<I", b, c[0] + 8 + 12)[0] > 0 and b[c[0] + 8 + 9] == 2]
+    if not apply:
+        return True if chunks else None
+    o, L = rng.choice(chunks)
+    p = o + 8
+    hdr = bytearray(b[p:p + 48])
+    m = hdr[8]
+    comp = [struct.unpack_from("<I", hdr, 28 + 8 * k)[0] for k in range(3)]
+    q = p + 48
+    streams = []
+    for k in range(3):
+        streams.append(bytearray(b[q:q + comp[k]]))
+        q += comp[k]
+    r = rng.random()
+    if r < 0.7:
+        field = rng.choice([12, 16])  # point_count P or edge_count E
+        v = struct.unpack_from("<I", hdr, field)[0] + rng.choice([-3, -2, -1, -1, 1])
+        v = max(v, 1)
+        struct.pack_into("<I", hdr, field, v)
+        if field == 12:
+            struct.pack_into("<I", hdr, 32, v)  # raw_size[1] = P
+        else:
+            struct.pack_into("<I", hdr, 40, v if m <= 8 else 2 * v)  # raw_size[2] = E or 2E
+    if r > 0.4:
+        k = rng.choice([1, 2, 2])
+        cut = rng.randrange(1, 4)
+        if rng.random() < 0.8:
+            del streams[k][max(0, len(streams[k]) - cut):]
+        else:
+            streams[k] += bytes(rng.randrange(256) for _ in range(cut))
+    for k in range(3):
+        struct.pack_into("<I", hdr, 28 + 8 * k, len(streams[k]))
+    payload = bytes(hdr) + b"".join(bytes(x) for x in streams)
+    chunk = struct.pack("<I", len(payload)) + b"SURF" + payload
+    chunk += struct.pack("<I", zlib.crc32(chunk[4:]) & 0xFFFFFFFF)
+    return bytearray(bytes(b[:o]) + chunk + bytes(b[o + 12 + L:]))
+
+
+CODE_RE = re.compile(r"\[(?:read|decode): (\w+)\]")
+
+
+def cli_error_code(isc, path):
+    """The error code name `isc validate` reports for a file (None when it names none)."""
+    r = run([isc, "validate", "-q", path])
+    m = CODE_RE.search(r.stderr)
+    return m.group(1) if m else None
+
+
 def fuzz(isc, cases, n, rng, work):
     """Mutate encoded files; compare accept/reject (and the mesh when both accept)."""
     agree = 0
@@ -430,8 +484,10 @@ def fuzz(isc, cases, n, rng, work):
             b[p] ^= 1 << rng.randrange(8)
         elif kind < 0.5:
             b = b[:rng.randrange(len(b))]
-        elif kind < 0.75 and mutate_streams(b, rng) is not None:
+        elif kind < 0.65 and mutate_streams(b, rng) is not None:
             b = mutate_streams(b, rng, apply=True)
+        elif kind < 0.8 and mutate_codec2(b, rng) is not None:
+            b = mutate_codec2(b, rng, apply=True)
         else:
             # flip a byte inside a chunk payload and fix that chunk's CRC
             chunks = []
@@ -471,6 +527,15 @@ def fuzz(isc, cases, n, rng, work):
             shutil.copy(fp, keep)
             disagree.append((keep, "both accept, meshes differ: " + first_diff(vf_lines(cli), vf_lines(ref))))
             continue
+        if cli is None:
+            # Both reject: the first broken rule (§1.4) must be the same one.
+            got = cli_error_code(isc, fp)
+            if got != rerr.code:
+                keep = os.path.join(work, "fuzz_disagree_%d.isc" % len(disagree))
+                shutil.copy(fp, keep)
+                disagree.append((keep, "both reject, other error codes: isc %s (%s) / ref %s: %s"
+                                 % (got, err, rerr.code, rerr.message)))
+                continue
         agree += 1
         if cli is None:
             codes[rerr.code] = codes.get(rerr.code, 0) + 1
@@ -762,7 +827,7 @@ def main():
         print("[4] fuzzing (%d mutated files)" % args.fuzz)
         agree, disagree, offs_same, offs_diff, offdiffs, codes, sec_same, sec_diff, secdiffs, nosec = \
             fuzz(isc, cases, args.fuzz, rng, work)
-        print("  agree on accept/reject and mesh: %d, disagree: %d" % (agree, len(disagree)))
+        print("  agree on accept/reject, the error code and the mesh: %d, disagree: %d" % (agree, len(disagree)))
         print("  rejections: section named by isc matches the ref's error code (§12): %d, differs: %d"
               % (sec_same, sec_diff))
         if nosec:
