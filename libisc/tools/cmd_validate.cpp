@@ -3,13 +3,18 @@
 // rule, §12), then with --topology the decoded meshes checked with CGAL
 // (converters/src/validate/topology_check.h). Report and JSON keys: README.md.
 // Several inputs are checked one after the other, each on its own; the exit
-// code is the worst over them.
+// code is the worst over them. Without --topology the surfaces of a file are
+// decoded in parallel and reported in file order.
 // Exit codes: 0 valid, 2 a structural rule is broken (the file is not valid),
 // 5 a topology check failed, 1 usage (also --topology without the converters,
 // --surface with several inputs).
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <exception>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -237,29 +242,66 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
       s.isovalue = file.surfaces[i].isovalue;
       s.edge_count = file.surfaces[i].edge_count;
       s.triangle_count = file.surfaces[i].triangle_count;
-      progress.show(format("decoding surface %zu/%zu ...", i + 1, count));
-      try {
-        const Mesh mesh = decode(file, i);
-        s.decoded = true;
-        s.vertices = mesh.vertex_count();
-        s.triangles = mesh.triangle_count();
-#ifdef ISC_HAVE_CONVERT
-        if (a.topology) {
-          progress.show(format("checking the topology of surface %zu/%zu ...", i + 1, count));
-          convert::TopologyOptions options;
-          options.on_grid_boundary = convert::grid_boundary_vertices(file, i);
-          options.on_grid_boundary.resize(mesh.vertex_count(), 0);  // vertices past E lie on no grid edge
-          s.topology = convert::check_topology(mesh, options);
-        }
-#endif
-      } catch (const isc::Error& e) {
-        s.error = e;
-        failures.push_back({i, "decode", error_code_name(e.code()), e.what()});
-      }
-#ifdef ISC_HAVE_CONVERT
-      if (s.topology) topology_failures(s, &failures);
-#endif
       results.push_back(std::move(s));
+    }
+    if (!a.topology && results.size() > 1) {
+      // Only decoding, each surface on its own: on up to one thread per core,
+      // reported in file order as one after the other would be.
+      progress.show(format("decoding %zu surfaces ...", results.size()));
+      std::atomic<size_t> next{0};
+      // Anything but an isc::Error (out of memory, an internal error) goes to
+      // the caller as it would from the loop: the first one in file order.
+      std::vector<std::exception_ptr> other(results.size());
+      const auto work = [&] {
+        for (size_t n; (n = next.fetch_add(1)) < results.size();) {
+          SurfaceResult& s = results[n];
+          try {
+            const Mesh mesh = decode(file, s.index);
+            s.decoded = true;
+            s.vertices = mesh.vertex_count();
+            s.triangles = mesh.triangle_count();
+          } catch (const isc::Error& e) {
+            s.error = e;
+          } catch (...) {
+            other[n] = std::current_exception();
+          }
+        }
+      };
+      const size_t threads = std::min<size_t>(results.size(), std::max(1u, std::thread::hardware_concurrency()));
+      std::vector<std::thread> pool;
+      for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+      work();
+      for (std::thread& t : pool) t.join();
+      for (const std::exception_ptr& e : other)
+        if (e) std::rethrow_exception(e);
+      for (const SurfaceResult& s : results)
+        if (s.error) failures.push_back({s.index, "decode", error_code_name(s.error->code()), s.error->what()});
+    } else {
+      for (SurfaceResult& s : results) {
+        const size_t i = s.index;
+        progress.show(format("decoding surface %zu/%zu ...", i + 1, count));
+        try {
+          const Mesh mesh = decode(file, i);
+          s.decoded = true;
+          s.vertices = mesh.vertex_count();
+          s.triangles = mesh.triangle_count();
+#ifdef ISC_HAVE_CONVERT
+          if (a.topology) {
+            progress.show(format("checking the topology of surface %zu/%zu ...", i + 1, count));
+            convert::TopologyOptions options;
+            options.on_grid_boundary = convert::grid_boundary_vertices(file, i);
+            options.on_grid_boundary.resize(mesh.vertex_count(), 0);  // vertices past E lie on no grid edge
+            s.topology = convert::check_topology(mesh, options);
+          }
+#endif
+        } catch (const isc::Error& e) {
+          s.error = e;
+          failures.push_back({i, "decode", error_code_name(e.code()), e.what()});
+        }
+#ifdef ISC_HAVE_CONVERT
+        if (s.topology) topology_failures(s, &failures);
+#endif
+      }
     }
   }
   const bool structural_ok = !read_error && [&] {

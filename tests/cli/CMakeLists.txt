@@ -37,7 +37,7 @@ set_tests_properties(install.find_package PROPERTIES TIMEOUT 600 LABELS "cli;ins
 # `isc validate` (tests/cli/test_validate.cpp): every conformance vector, the
 # JSON report, and with the converters (--topology) the real volumes.
 add_executable(isc_validate_tests test_validate.cpp cli_test_util.cpp)
-target_link_libraries(isc_validate_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json isc_warnings)
+target_link_libraries(isc_validate_tests PRIVATE isc GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json isc_warnings)
 target_compile_definitions(isc_validate_tests PRIVATE
   ISC_CLI="$<TARGET_FILE:isc_cli>"
   ISC_CLI_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"

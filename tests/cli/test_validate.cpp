@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli_test_util.h"
+#include "isc/isc.h"
 
 using namespace isc::clitest;
 using Json = nlohmann::ordered_json;
@@ -217,6 +218,53 @@ TEST_F(Validate, SeveralInputs) {
   EXPECT_EQ(surface.rc, 1);
   EXPECT_NE(surface.err.find("--surface 0 applies to one input; 2 were given"), std::string::npos) << surface.err;
   EXPECT_EQ(surface.out, "");
+}
+
+// The surfaces of a file are decoded in parallel (without --topology) and
+// reported in file order, each as when it is checked alone (--surface N, one
+// surface, decoded on the calling thread). Two of five surfaces of
+// multi_surface.isc are broken (one triangle more in triangle_count: a
+// decode error, §6 rule 7 still holds); the first failure named is the
+// lower one.
+TEST_F(Validate, SurfacesDecodedInParallelReportAsAlone) {
+  isc::File f = isc::read_file(std::string(ISC_SOURCE_DIR) + "/conformance/valid/multi_surface.isc");
+  ASSERT_EQ(f.surfaces.size(), 5u);
+  ASSERT_GT(f.surfaces[4].edge_count, 0u);
+  for (size_t k : {size_t(1), size_t(4)}) f.surfaces[k].triangle_count += 1;
+  const std::string path = dir_ + "/two_bad.isc";
+  {
+    const std::vector<uint8_t> bytes = isc::write_buffer(f);
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  }
+  const auto surface_line = [](const std::string& out, size_t k) {
+    const std::string key = "surface " + std::to_string(k) + "  ";
+    const size_t at = out.find(key);
+    return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
+  };
+  const RunResult all = isc({"validate", path});
+  EXPECT_EQ(all.rc, 2) << all.err;
+  for (size_t k = 0; k < 5; ++k) {
+    const RunResult alone = isc({"validate", path, "--surface", std::to_string(k)});
+    EXPECT_EQ(alone.rc, k == 1 || k == 4 ? 2 : 0) << alone.err;
+    const std::string line = surface_line(all.out, k);
+    EXPECT_NE(line, "") << all.out;
+    EXPECT_EQ(line, surface_line(alone.out, k)) << all.out;
+    EXPECT_EQ(line.find("ok"), k == 1 || k == 4 ? std::string::npos : size_t(11)) << line;
+  }
+  EXPECT_NE(all.err.find("surface 1"), std::string::npos) << all.err;
+  EXPECT_NE(all.err.find("[decode: TriangleCount] (and 1 more failures)"), std::string::npos) << all.err;
+  const Json j = Json::parse(isc({"validate", path, "--json"}).out);
+  ASSERT_EQ(j["surfaces"].size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(j["surfaces"][k]["index"], k);
+    EXPECT_EQ(j["surfaces"][k]["error"].is_null(), k != 1 && k != 4) << j["surfaces"][k].dump();
+  }
+  EXPECT_EQ(j["surfaces"][1]["error"]["code"], "TriangleCount");
+  EXPECT_EQ(j["surfaces"][4]["error"]["code"], "TriangleCount");
+  EXPECT_EQ(j["failures"].size(), 2u);
+  EXPECT_EQ(j["failures"][0]["surface"], 1);
+  EXPECT_EQ(j["failures"][1]["surface"], 4);
 }
 
 TEST_F(Validate, JsonKeys) {
