@@ -14,6 +14,7 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -269,7 +270,14 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
       };
       const size_t threads = std::min<size_t>(results.size(), std::max(1u, std::thread::hardware_concurrency()));
       std::vector<std::thread> pool;
-      for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+      pool.reserve(threads);
+      for (size_t t = 1; t < threads; ++t) {
+        try {
+          pool.emplace_back(work);
+        } catch (const std::system_error&) {
+          break;  // no more threads: this one does the rest
+        }
+      }
       work();
       for (std::thread& t : pool) t.join();
       for (const std::exception_ptr& e : other)
