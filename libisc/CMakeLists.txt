@@ -16,7 +16,7 @@ find_package(nlohmann_json REQUIRED)
 file(GLOB ISC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
 add_executable(isc_cli ${ISC_CLI_SOURCES})
 set_target_properties(isc_cli PROPERTIES OUTPUT_NAME isc)
-target_include_directories(isc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+target_include_directories(isc_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tools ${CMAKE_CURRENT_SOURCE_DIR}/src)  # src: util/parallel.h
 target_link_libraries(isc_cli PRIVATE isc CLI11::CLI11 nlohmann_json::nlohmann_json isc_warnings)
 
 # Installation and the exported CMake package: find_package(isc) + isc::isc.

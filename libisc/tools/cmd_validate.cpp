@@ -8,20 +8,17 @@
 // Exit codes: 0 valid, 2 a structural rule is broken (the file is not valid),
 // 5 a topology check failed, 1 usage (also --topology without the converters,
 // --surface with several inputs).
-#include <algorithm>
-#include <atomic>
 #include <cstdio>
 #include <exception>
 #include <optional>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
 #include "isc/isc.h"
+#include "util/parallel.h"
 #ifdef ISC_HAVE_CONVERT
 #include "validate/topology_check.h"
 #endif
@@ -249,37 +246,19 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
       // Only decoding, each surface on its own: on up to one thread per core,
       // reported in file order as one after the other would be.
       progress.show(format("decoding %zu surfaces ...", results.size()));
-      std::atomic<size_t> next{0};
       // Anything but an isc::Error (out of memory, an internal error) goes to
       // the caller as it would from the loop: the first one in file order.
-      std::vector<std::exception_ptr> other(results.size());
-      const auto work = [&] {
-        for (size_t n; (n = next.fetch_add(1)) < results.size();) {
-          SurfaceResult& s = results[n];
-          try {
-            const Mesh mesh = decode(file, s.index);
-            s.decoded = true;
-            s.vertices = mesh.vertex_count();
-            s.triangles = mesh.triangle_count();
-          } catch (const isc::Error& e) {
-            s.error = e;
-          } catch (...) {
-            other[n] = std::current_exception();
-          }
-        }
-      };
-      const size_t threads = std::min<size_t>(results.size(), std::max(1u, std::thread::hardware_concurrency()));
-      std::vector<std::thread> pool;
-      pool.reserve(threads);
-      for (size_t t = 1; t < threads; ++t) {
+      const std::vector<std::exception_ptr> other = detail::for_each_parallel(results.size(), [&](size_t n) {
+        SurfaceResult& s = results[n];
         try {
-          pool.emplace_back(work);
-        } catch (const std::system_error&) {
-          break;  // no more threads: this one does the rest
+          const Mesh mesh = decode(file, s.index);
+          s.decoded = true;
+          s.vertices = mesh.vertex_count();
+          s.triangles = mesh.triangle_count();
+        } catch (const isc::Error& e) {
+          s.error = e;
         }
-      }
-      work();
-      for (std::thread& t : pool) t.join();
+      });
       for (const std::exception_ptr& e : other)
         if (e) std::rethrow_exception(e);
       for (const SurfaceResult& s : results)

@@ -1,15 +1,13 @@
 // §10 container streams -> code list, then §10.4/§11 -> mesh.
 #include <algorithm>
-#include <atomic>
 #include <exception>
-#include <system_error>
-#include <thread>
 
 #include "codec/codelist.h"
 #include "codec/context.h"
 #include "format/container.h"
 #include "format/limits.h"
 #include "util/huge_pages.h"
+#include "util/parallel.h"
 
 namespace isc {
 namespace detail {
@@ -75,30 +73,9 @@ Mesh decode(const File& file, size_t index) {
 }
 
 std::vector<Mesh> decode_surfaces(const File& file, const std::vector<size_t>& indices) {
-  const size_t n = indices.size();
-  std::vector<Mesh> decoded(n);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<size_t> next{0};
-  const auto work = [&] {
-    for (size_t k; (k = next.fetch_add(1)) < n;) {
-      try {
-        decoded[k] = decode(file, indices[k]);  // reads `file` only
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  const size_t workers = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> helpers;
-  for (size_t w = 1; w < workers; ++w) {
-    try {
-      helpers.emplace_back(work);
-    } catch (const std::system_error&) {
-      break;  // no more threads: this one does the rest
-    }
-  }
-  work();
-  for (std::thread& t : helpers) t.join();
+  std::vector<Mesh> decoded(indices.size());
+  const std::vector<std::exception_ptr> errors =
+      detail::for_each_parallel(indices.size(), [&](size_t k) { decoded[k] = decode(file, indices[k]); });  // reads `file` only
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
   return decoded;
