@@ -358,22 +358,39 @@ def _surf_chunks(b):
     return out
 
 
+def _nonempty_surfs(b, codec):
+    """The SURF chunks (offset, length) with P > 0 of this codec."""
+    return [c for c in _surf_chunks(b) if struct.unpack_from("<I", b, c[0] + 8 + 12)[0] > 0 and b[c[0] + 8 + 9] == codec]
+
+
+def _read_surf(b, o):
+    """The 48-byte header and the three stored streams of the SURF chunk at offset o."""
+    p = o + 8
+    hdr = bytearray(b[p:p + 48])
+    q = p + 48
+    streams = []
+    for k in range(3):
+        comp = struct.unpack_from("<I", hdr, 28 + 8 * k)[0]
+        streams.append(bytearray(b[q:q + comp]))
+        q += comp
+    return hdr, streams
+
+
+def _write_surf(b, o, L, hdr, streams):
+    """The file with the SURF chunk at offset o (payload length L) replaced: comp sizes, length, CRC."""
+    return _write_surf(b, o, L, hdr, streams)
+
+
 def mutate_streams(b, rng, apply=False):
     """Inflate the streams of one SURF, mutate the raw bytes or a count, re-deflate, fix sizes and
     CRC. Returns the new file bytes (apply=True) or whether a SURF chunk with P > 0 exists."""
     # codec-1 surfaces only: codec-2 streams (§6.4) are mutated by the byte flips of the caller
-    chunks = [c for c in _surf_chunks(b) if struct.unpack_from("<I", b, c[0] + 8 + 12)[0] > 0 and b[c[0] + 8 + 9] == 1]
+    chunks = _nonempty_surfs(b, 1)
     if not apply:
         return True if chunks else None
     o, L = rng.choice(chunks)
-    p = o + 8
-    hdr = bytearray(b[p:p + 48])
-    comp = [struct.unpack_from("<I", hdr, 28 + 8 * k)[0] for k in range(3)]
-    q = p + 48
-    raw = []
-    for k in range(3):
-        raw.append(bytearray(zlib.decompress(bytes(b[q:q + comp[k]]))) if comp[k] else bytearray())
-        q += comp[k]
+    hdr, stored = _read_surf(b, o)
+    raw = [bytearray(zlib.decompress(bytes(x))) if x else bytearray() for x in stored]
     r = rng.random()
     if r < 0.6:
         k = rng.choice([k for k in range(3) if raw[k]])
@@ -401,13 +418,7 @@ def mutate_streams(b, rng, apply=False):
     else:
         # flip origin_inside (always valid, other mesh)
         hdr[10] ^= 1
-    streams = [zlib.compress(bytes(x), 9) if x else b"" for x in raw]
-    for k in range(3):
-        struct.pack_into("<I", hdr, 28 + 8 * k, len(streams[k]))
-    payload = bytes(hdr) + b"".join(streams)
-    chunk = struct.pack("<I", len(payload)) + b"SURF" + payload
-    chunk += struct.pack("<I", zlib.crc32(chunk[4:]) & 0xFFFFFFFF)
-    return bytearray(bytes(b[:o]) + chunk + bytes(b[o + 12 + L:]))
+    return _write_surf(b, o, L, hdr, [zlib.compress(bytes(x), 9) if x else b"" for x in raw])
 
 
 def mutate_codec2(b, rng, apply=False):
@@ -415,19 +426,12 @@ def mutate_codec2(b, rng, apply=False):
     §6.3), and/or a stream cut or extended by a few bytes; sizes and CRC fixed. The count errors
     then meet stream ends near the breaking point (the §6.4.6 order of the walk and the q-values).
     Returns the new file bytes (apply=True) or whether such a SURF exists."""
-    chunks = [c for c in _surf_chunks(b) if struct.unpack_from("<I", b, c[0] + 8 + 12)[0] > 0 and b[c[0] + 8 + 9] == 2]
+    chunks = _nonempty_surfs(b, 2)
     if not apply:
         return True if chunks else None
     o, L = rng.choice(chunks)
-    p = o + 8
-    hdr = bytearray(b[p:p + 48])
+    hdr, streams = _read_surf(b, o)
     m = hdr[8]
-    comp = [struct.unpack_from("<I", hdr, 28 + 8 * k)[0] for k in range(3)]
-    q = p + 48
-    streams = []
-    for k in range(3):
-        streams.append(bytearray(b[q:q + comp[k]]))
-        q += comp[k]
     r = rng.random()
     if r < 0.7:
         field = rng.choice([12, 16])  # point_count P or edge_count E
