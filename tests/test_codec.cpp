@@ -5,12 +5,18 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fstream>
+#include <mutex>
+#include <set>
+#include <stdexcept>
 #include <random>
 #include <thread>
 
 #include "codec/codelist.h"
+#include "util/parallel.h"
 #include "codelist_checks.h"
 #include "mesh_checks.h"
 
@@ -516,6 +522,63 @@ TEST(Codec, FreedDecoderBuffersAreReusedByTheirThreadUpToTheCap) {
     EXPECT_EQ(meshes[k].positions, meshes[k % f.surfaces.size()].positions);
     EXPECT_EQ(meshes[k].triangles, meshes[k % f.surfaces.size()].triangles);
   }
+}
+// detail::for_each_parallel (decode_surfaces, isc validate): every index
+// once, what each threw kept by index, and no more threads at once than
+// max_workers.
+TEST(Parallel, EachIndexOnceWithItsError) {
+  constexpr size_t n = 50;
+  std::vector<std::atomic<int>> calls(n);
+  const std::vector<std::exception_ptr> errors = detail::for_each_parallel(n, [&](size_t k) {
+    calls[k].fetch_add(1);
+    if (k % 7 == 3) throw std::runtime_error("item " + std::to_string(k));
+  });
+  ASSERT_EQ(errors.size(), n);
+  for (size_t k = 0; k < n; ++k) {
+    EXPECT_EQ(calls[k].load(), 1) << k;
+    EXPECT_EQ(errors[k] != nullptr, k % 7 == 3) << k;
+    if (errors[k]) {
+      try {
+        std::rethrow_exception(errors[k]);
+      } catch (const std::runtime_error& e) {
+        EXPECT_EQ(std::string(e.what()), "item " + std::to_string(k));
+      }
+    }
+  }
+}
+
+TEST(Parallel, MaxWorkersBoundsTheThreadsAtOnce) {
+  for (size_t limit : {size_t(1), size_t(2)}) {
+    std::atomic<int> active{0}, most{0};
+    std::mutex m;
+    std::set<std::thread::id> ids;
+    (void)detail::for_each_parallel(
+        24,
+        [&](size_t) {
+          const int now = active.fetch_add(1) + 1;
+          for (int seen = most.load(); now > seen && !most.compare_exchange_weak(seen, now);) {
+          }
+          {
+            std::lock_guard<std::mutex> lock(m);
+            ids.insert(std::this_thread::get_id());
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));  // overlap, where threads are allowed to
+          active.fetch_sub(1);
+        },
+        limit);
+    EXPECT_LE(most.load(), int(limit));
+    EXPECT_LE(ids.size(), limit);
+    if (limit == 1) {
+      EXPECT_EQ(*ids.begin(), std::this_thread::get_id()) << "one worker: the calling thread";
+    }
+  }
+}
+
+TEST(Parallel, WorkersWithinMemory) {
+  EXPECT_EQ(detail::workers_within_memory(5, 100, 250), 2u);
+  EXPECT_EQ(detail::workers_within_memory(5, 100, 99), 1u) << "one at a time always runs";
+  EXPECT_EQ(detail::workers_within_memory(3, 100, 1u << 20), 3u) << "no more than the jobs";
+  EXPECT_EQ(detail::workers_within_memory(4, 0, 0), 4u);
 }
 }  // namespace
 }  // namespace isc

@@ -3,11 +3,14 @@
 // rule, §12), then with --topology the decoded meshes checked with CGAL
 // (converters/src/validate/topology_check.h). Report and JSON keys: README.md.
 // Several inputs are checked one after the other, each on its own; the exit
-// code is the worst over them. Without --topology the surfaces of a file are
-// decoded in parallel and reported in file order.
+// code is the worst over them. The surfaces of a file are decoded (and, with
+// --topology, checked) in parallel and reported in file order.
 // Exit codes: 0 valid, 2 a structural rule is broken (the file is not valid),
 // 5 a topology check failed, 1 usage (also --topology without the converters,
 // --surface with several inputs).
+#include <algorithm>
+#include <cinttypes>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <optional>
@@ -213,6 +216,26 @@ void print_topology(const SurfaceResult& s) {
 
 namespace {
 
+// Threads for --topology: CGAL's structures for a mesh take about 750 bytes
+// per triangle (ch2 skin, 1.09 M triangles: 817 MB peak), so at most as many
+// surfaces are checked at once as fit, at 1 KiB per triangle of the largest
+// and 64 MiB more each, in three quarters of the memory available
+// (MemAvailable, Linux); at least one, at most one per core.
+size_t topology_workers(const File& file, const std::vector<SurfaceResult>& results) {
+  uint64_t largest = 0;
+  for (const SurfaceResult& s : results) largest = std::max<uint64_t>(largest, file.surfaces[s.index].triangle_count);
+  const uint64_t each = largest * 1024 + (uint64_t(64) << 20);
+  uint64_t available_kib = 0;
+  if (FILE* f = std::fopen("/proc/meminfo", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "MemAvailable: %" SCNu64 " kB", &available_kib) == 1) break;
+    std::fclose(f);
+  }
+  if (available_kib == 0) return results.size();  // unknown: one per core
+  return detail::workers_within_memory(results.size(), each, available_kib / 4 * 3 * 1024);
+}
+
 // One input: its report (text on stdout, or its JSON object in *json), its
 // first failure on stderr, and its exit code.
 int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
@@ -242,53 +265,48 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
       s.triangle_count = file.surfaces[i].triangle_count;
       results.push_back(std::move(s));
     }
-    if (!a.topology && results.size() > 1) {
-      // Only decoding, each surface on its own: on up to one thread per core,
-      // reported in file order as one after the other would be.
-      progress.show(format("decoding %zu surfaces ...", results.size()));
-      // Anything but an isc::Error (out of memory, an internal error) goes to
-      // the caller as it would from the loop: the first one in file order.
-      const std::vector<std::exception_ptr> other = detail::for_each_parallel(results.size(), [&](size_t n) {
-        SurfaceResult& s = results[n];
-        try {
-          const Mesh mesh = decode(file, s.index);
-          s.decoded = true;
-          s.vertices = mesh.vertex_count();
-          s.triangles = mesh.triangle_count();
-        } catch (const isc::Error& e) {
-          s.error = e;
-        }
-      });
-      for (const std::exception_ptr& e : other)
-        if (e) std::rethrow_exception(e);
-      for (const SurfaceResult& s : results)
-        if (s.error) failures.push_back({s.index, "decode", error_code_name(s.error->code()), s.error->what()});
-    } else {
-      for (SurfaceResult& s : results) {
-        const size_t i = s.index;
-        progress.show(format("decoding surface %zu/%zu ...", i + 1, count));
-        try {
-          const Mesh mesh = decode(file, i);
-          s.decoded = true;
-          s.vertices = mesh.vertex_count();
-          s.triangles = mesh.triangle_count();
+    // Each surface on its own: decoded and, with --topology, its mesh checked,
+    // on up to one thread per core (fewer with --topology when the meshes of
+    // that many would not fit in memory), and reported in file order as one
+    // after the other would be.
+    const size_t workers = a.topology ? topology_workers(file, results) : results.size();
+    if (results.size() > 1)
+      progress.show(format(a.topology ? "decoding and checking the topology of %zu surfaces ..." : "decoding %zu surfaces ...",
+                           results.size()));
+    else if (!results.empty())
+      progress.show(format(a.topology ? "decoding and checking the topology of surface %zu/%zu ..." : "decoding surface %zu/%zu ...",
+                           results[0].index + 1, count));
+    // Anything but an isc::Error (out of memory, an internal error) goes to
+    // the caller: the first one in file order.
+    const std::vector<std::exception_ptr> other = detail::for_each_parallel(
+        results.size(),
+        [&](size_t n) {
+          SurfaceResult& s = results[n];
+          try {
+            const Mesh mesh = decode(file, s.index);
+            s.decoded = true;
+            s.vertices = mesh.vertex_count();
+            s.triangles = mesh.triangle_count();
 #ifdef ISC_HAVE_CONVERT
-          if (a.topology) {
-            progress.show(format("checking the topology of surface %zu/%zu ...", i + 1, count));
-            convert::TopologyOptions options;
-            options.on_grid_boundary = convert::grid_boundary_vertices(file, i);
-            options.on_grid_boundary.resize(mesh.vertex_count(), 0);  // vertices past E lie on no grid edge
-            s.topology = convert::check_topology(mesh, options);
+            if (a.topology) {
+              convert::TopologyOptions options;
+              options.on_grid_boundary = convert::grid_boundary_vertices(file, s.index);
+              options.on_grid_boundary.resize(mesh.vertex_count(), 0);  // vertices past E lie on no grid edge
+              s.topology = convert::check_topology(mesh, options);
+            }
+#endif
+          } catch (const isc::Error& e) {
+            s.error = e;
           }
-#endif
-        } catch (const isc::Error& e) {
-          s.error = e;
-          failures.push_back({i, "decode", error_code_name(e.code()), e.what()});
-        }
+        },
+        workers);
+    for (const std::exception_ptr& e : other)
+      if (e) std::rethrow_exception(e);
+    for (const SurfaceResult& s : results) {
+      if (s.error) failures.push_back({s.index, "decode", error_code_name(s.error->code()), s.error->what()});
 #ifdef ISC_HAVE_CONVERT
-        if (s.topology) topology_failures(s, &failures);
+      if (s.topology) topology_failures(s, &failures);
 #endif
-      }
     }
   }
   const bool structural_ok = !read_error && [&] {

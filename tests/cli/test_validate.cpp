@@ -267,6 +267,41 @@ TEST_F(Validate, SurfacesDecodedInParallelReportAsAlone) {
   EXPECT_EQ(j["failures"][1]["surface"], 4);
 }
 
+// With --topology too, the surfaces of a file are decoded and checked in
+// parallel and each reported as when it is checked alone.
+TEST_F(Validate, TopologyCheckedInParallelReportsAsAlone) {
+  isc::File f = isc::read_file(std::string(ISC_SOURCE_DIR) + "/conformance/valid/multi_surface.isc");
+  ASSERT_EQ(f.surfaces.size(), 5u);
+  f.surfaces[1].triangle_count += 1;
+  const std::string path = dir_ + "/one_bad.isc";
+  {
+    const std::vector<uint8_t> bytes = isc::write_buffer(f);
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  }
+  const RunResult all = isc({"validate", path, "--topology", "--json"});
+  EXPECT_EQ(all.rc, 2) << all.err;
+  const Json j = Json::parse(all.out);
+  ASSERT_EQ(j["surfaces"].size(), 5u);
+  size_t checked = 0;
+  for (size_t k = 0; k < 5; ++k) {
+    const RunResult alone = isc({"validate", path, "--topology", "--json", "--surface", std::to_string(k)});
+    EXPECT_EQ(alone.rc, k == 1 ? 2 : 0) << alone.err;
+    const Json a = Json::parse(alone.out);
+    ASSERT_EQ(a["surfaces"].size(), 1u);
+    EXPECT_EQ(j["surfaces"][k], a["surfaces"][0]) << "surface " << k;
+    EXPECT_EQ(j["surfaces"][k]["topology"].is_object(), k != 1) << "surface " << k;
+    checked += j["surfaces"][k]["topology"].is_object();
+  }
+  EXPECT_EQ(checked, 4u);
+  ASSERT_EQ(j["failures"].size(), 1u);
+  EXPECT_EQ(j["failures"][0]["surface"], 1);
+  EXPECT_EQ(j["failures"][0]["error"], "TriangleCount");
+  const RunResult text = isc({"validate", path, "--topology"});
+  EXPECT_EQ(text.rc, 2);
+  EXPECT_NE(text.err.find("surface 1"), std::string::npos) << text.err;
+}
+
 TEST_F(Validate, JsonKeys) {
   const std::string file = std::string(ISC_SOURCE_DIR) + "/conformance/valid/multi_surface.isc";
   const RunResult r = isc({"validate", file, "--json"});

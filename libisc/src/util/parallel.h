@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <system_error>
 #include <thread>
@@ -13,10 +14,11 @@
 namespace isc::detail {
 
 // Calls f(k) once for every k in 0..n-1, on the calling thread and up to
-// hardware_concurrency() - 1 helpers (fewer when threads cannot be started:
-// the others then do their share). Returns, per k, what f(k) threw, or null.
+// min(hardware_concurrency(), max_workers) - 1 helpers (fewer when threads
+// cannot be started: the others then do their share). Returns, per k, what
+// f(k) threw, or null.
 template <class F>
-std::vector<std::exception_ptr> for_each_parallel(size_t n, const F& f) {
+std::vector<std::exception_ptr> for_each_parallel(size_t n, const F& f, size_t max_workers = SIZE_MAX) {
   std::vector<std::exception_ptr> errors(n);
   std::atomic<size_t> next{0};
   const auto work = [&] {
@@ -28,7 +30,8 @@ std::vector<std::exception_ptr> for_each_parallel(size_t n, const F& f) {
       }
     }
   };
-  const size_t workers = std::min<size_t>(n, std::max(1u, std::thread::hardware_concurrency()));
+  const size_t workers =
+      std::min<size_t>({n, std::max<size_t>(1, max_workers), std::max(1u, std::thread::hardware_concurrency())});
   std::vector<std::thread> helpers;
   helpers.reserve(workers);
   for (size_t w = 1; w < workers; ++w) {
@@ -41,6 +44,13 @@ std::vector<std::exception_ptr> for_each_parallel(size_t n, const F& f) {
   work();
   for (std::thread& t : helpers) t.join();
   return errors;
+}
+
+// How many of n jobs of up to `each` bytes each can run at once in
+// `available` bytes: at least 1 (one at a time always runs), at most n.
+inline size_t workers_within_memory(size_t n, uint64_t each, uint64_t available) {
+  const uint64_t fit = each ? available / each : UINT64_MAX;
+  return size_t(std::max<uint64_t>(1, std::min<uint64_t>(fit, n)));
 }
 
 }  // namespace isc::detail
