@@ -11,6 +11,14 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
 
+// `isc validate --topology` checks several meshes at once, one per thread.
+// CGAL allows that (different objects in different threads) only when it is
+// built for threads: without CGAL_HAS_THREADS it may keep state in plain
+// static variables.
+#ifndef CGAL_HAS_THREADS
+#error "CGAL_HAS_THREADS is not defined: check_topology runs on several threads at once"
+#endif
+
 #include <algorithm>
 #include <array>
 #include <cmath>
