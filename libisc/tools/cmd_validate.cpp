@@ -15,6 +15,7 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -216,12 +217,19 @@ void print_topology(const SurfaceResult& s) {
 
 namespace {
 
-// Threads for --topology: CGAL's structures for a mesh take about 750 bytes
+// Threads for --topology. CGAL's structures for a mesh take about 750 bytes
 // per triangle (ch2 skin, 1.09 M triangles: 817 MB peak), so at most as many
 // surfaces are checked at once as fit, at 1 KiB per triangle of the largest
 // and 64 MiB more each, in three quarters of the memory available
 // (MemAvailable, Linux); at least one, at most one per core.
-size_t topology_workers(const File& file, const std::vector<SurfaceResult>& results) {
+// When every surface has its own thread and a core is left for each, and
+// twice the memory fits, each check also runs its orientation part on a
+// second thread (TopologyOptions::parallel).
+struct TopologyPlan {
+  size_t workers;
+  bool orientation_thread;
+};
+TopologyPlan topology_plan(const File& file, const std::vector<SurfaceResult>& results) {
   uint64_t largest = 0;
   for (const SurfaceResult& s : results) largest = std::max<uint64_t>(largest, file.surfaces[s.index].triangle_count);
   const uint64_t each = largest * 1024 + (uint64_t(64) << 20);
@@ -232,8 +240,11 @@ size_t topology_workers(const File& file, const std::vector<SurfaceResult>& resu
       if (std::sscanf(line, "MemAvailable: %" SCNu64 " kB", &available_kib) == 1) break;
     std::fclose(f);
   }
-  if (available_kib == 0) return results.size();  // unknown: one per core
-  return detail::workers_within_memory(results.size(), each, available_kib / 4 * 3 * 1024);
+  const size_t n = results.size(), cores = std::max(1u, std::thread::hardware_concurrency());
+  if (available_kib == 0) return {n, 2 * n <= cores};  // unknown: one per core
+  const uint64_t budget = available_kib / 4 * 3 * 1024;
+  const size_t workers = detail::workers_within_memory(n, each, budget);
+  return {workers, workers == n && 2 * n <= cores && detail::workers_within_memory(2 * n, each, budget) == 2 * n};
 }
 
 // One input: its report (text on stdout, or its JSON object in *json), its
@@ -269,7 +280,10 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
     // on up to one thread per core (fewer with --topology when the meshes of
     // that many would not fit in memory), and reported in file order as one
     // after the other would be.
-    const size_t workers = a.topology ? topology_workers(file, results) : results.size();
+    const TopologyPlan plan = a.topology ? topology_plan(file, results) : TopologyPlan{results.size(), false};
+    const size_t workers = plan.workers;
+    const bool spare_core = plan.orientation_thread;
+    (void)spare_core;
     if (results.size() > 1)
       progress.show(format(a.topology ? "decoding and checking the topology of %zu surfaces ..." : "decoding %zu surfaces ...",
                            results.size()));
@@ -292,6 +306,7 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
               convert::TopologyOptions options;
               options.on_grid_boundary = convert::grid_boundary_vertices(file, s.index);
               options.on_grid_boundary.resize(mesh.vertex_count(), 0);  // vertices past E lie on no grid edge
+              options.parallel = spare_core;
               s.topology = convert::check_topology(mesh, options);
             }
 #endif

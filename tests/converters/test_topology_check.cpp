@@ -378,6 +378,50 @@ TEST(TopologyCheck, GridBoundaryVerticesOfADecodedSurface) {
   EXPECT_TRUE(check_topology(isc::decode(closed, 0)).closed());
 }
 
+// TopologyOptions::parallel runs the orientation part on a second thread and
+// gives the same report: on meshes that pass, that fail (flipped faces, an
+// inside-out cavity, a non-manifold edge), with non-finite positions (no
+// orientation part) and empty.
+TEST(TopologyCheck, ParallelOrientationGivesTheSameReport) {
+  Mesh flipped = uv_sphere(24, 32);
+  for (size_t f = 0; f < flipped.triangle_count(); f += 7) flip(&flipped, f);
+  Mesh nonfinite = octahedron();
+  nonfinite.positions[4] = std::nanf("");
+  const std::vector<Mesh> meshes = {
+      octahedron(), flipped, append(octahedron(2.0f), octahedron(0.5f)),
+      make_mesh({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1}, {0, 1, 2, 1, 0, 3, 0, 1, 4}), nonfinite, Mesh{}};
+  for (size_t k = 0; k < meshes.size(); ++k) {
+    SCOPED_TRACE("mesh " + std::to_string(k));
+    TopologyOptions one, two;
+    two.parallel = true;
+    const TopologyReport a = check_topology(meshes[k], one), b = check_topology(meshes[k], two);
+    EXPECT_EQ(a.edges, b.edges);
+    EXPECT_EQ(a.border_edges, b.border_edges);
+    EXPECT_EQ(a.nonmanifold_edges, b.nonmanifold_edges);
+    EXPECT_EQ(a.inconsistent_edges, b.inconsistent_edges);
+    EXPECT_EQ(a.polygon_mesh, b.polygon_mesh);
+    EXPECT_EQ(a.bounds_volume, b.bounds_volume);
+    EXPECT_EQ(a.components.size(), b.components.size());
+    ASSERT_EQ(a.orientation.has_value(), b.orientation.has_value());
+    EXPECT_EQ(a.orientation.has_value(), k != 4) << "not evaluated with non-finite positions";
+    if (!a.orientation) continue;
+    const auto& x = *a.orientation;
+    const auto& y = *b.orientation;
+    EXPECT_EQ(x.evaluated, y.evaluated);
+    EXPECT_EQ(x.faces, y.faces);
+    EXPECT_EQ(x.absolute, y.absolute);
+    EXPECT_EQ(x.outward_faces, y.outward_faces);
+    EXPECT_EQ(x.outward_agree, y.outward_agree);
+    EXPECT_EQ(x.outward_disagree, y.outward_disagree);
+    EXPECT_EQ(x.up_to_sign_faces, y.up_to_sign_faces);
+    EXPECT_EQ(x.up_to_sign_agree, y.up_to_sign_agree);
+    EXPECT_EQ(x.up_to_sign_disagree, y.up_to_sign_disagree);
+    EXPECT_EQ(x.components, y.components);
+    EXPECT_EQ(x.closed_components, y.closed_components);
+    EXPECT_EQ(x.soup_oriented_without_duplication, y.soup_oriented_without_duplication);
+  }
+}
+
 // obj2isc --reorient: a closed marching-cubes mesh with two thirds of its
 // triangles flipped is re-oriented before transcoding and gives back the
 // original, outward surface; without --reorient the transcoder follows the

@@ -22,7 +22,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <numeric>
+#include <optional>
+#include <system_error>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -413,6 +417,31 @@ TopologyReport check_topology(const Mesh& mesh, const TopologyOptions& options) 
       if (!std::isfinite(mesh.positions[3 * v + size_t(k)])) finite[v] = 0;
     r.nonfinite_vertices += !finite[v];
   }
+  // The orientation post-processing reads only `mesh`: with options.parallel
+  // it runs beside the checks below (joined before any return or throw).
+  const bool orient = options.orientation && r.nonfinite_vertices == 0;
+  std::optional<OrientationCheck> orientation;
+  std::exception_ptr orientation_error;
+  std::thread orienter;
+  if (orient && options.parallel) {
+    try {
+      orienter = std::thread([&] {
+        try {
+          orientation = check_orientation(mesh);
+        } catch (...) {
+          orientation_error = std::current_exception();
+        }
+      });
+    } catch (const std::system_error&) {
+      // no thread: done below on this one
+    }
+  }
+  struct Join {
+    std::thread& t;
+    ~Join() {
+      if (t.joinable()) t.join();
+    }
+  } join{orienter};
 
   // Faces: index range, degeneracy (by index, by area), duplicates.
   std::vector<uint8_t> usable(nf, 0);
@@ -546,7 +575,13 @@ TopologyReport check_topology(const Mesh& mesh, const TopologyOptions& options) 
 
   std::stable_sort(cs.begin(), cs.end(), [](const ComponentTopology& a, const ComponentTopology& b) { return a.faces > b.faces; });
   r.components = std::move(cs);
-  if (options.orientation && all_finite) r.orientation = check_orientation(mesh);
+  if (orienter.joinable()) {
+    orienter.join();
+    if (orientation_error) std::rethrow_exception(orientation_error);
+    r.orientation = std::move(orientation);
+  } else if (orient) {
+    r.orientation = check_orientation(mesh);
+  }
   return r;
 }
 

@@ -96,6 +96,11 @@ struct TopologyOptions {
   // grid. Empty: no vertex does.
   std::vector<uint8_t> on_grid_boundary;
   bool orientation = true;  // run the orientation post-processing
+  // Run the orientation post-processing on a second thread beside the other
+  // checks (about 60 % and 40 % of the time on real surfaces; the same
+  // report). For a caller with a core to spare: isc validate sets it when it
+  // checks fewer surfaces at once than there are cores.
+  bool parallel = false;
 };
 
 // Checks `mesh` (any triangle mesh; never throws on bad topology, only
