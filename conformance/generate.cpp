@@ -1589,6 +1589,27 @@ void add_codec2(Suite& s) {
   s.add("codec2_depth1.isc",
         "codec 2: u8 2x2x2 grid (d = 1: stream 0 holds no bit, 00 00 00 00), only (0,0,0) inside, m = 4",
         codec2_encode(corner, {100}, 4));
+  {
+    // §6.4.2: only rules 1-3 check a stream's bytes, so a d = 1 stream 0 (no bit) may be any 4 bytes
+    // but FF FF FF FF.
+    File any = codec2_encode(corner, {100}, 4);
+    any.surfaces[0].stream[0] = {0x12, 0x34, 0x56, 0x78};
+    s.add("codec2_depth1_stream0_any.isc",
+          "§6.4.2, §6.4.3: codec2_depth1 with stream 0 = 12 34 56 78: a stream with no bit is any 4 bytes but "
+          "FF FF FF FF",
+          any);
+  }
+  {
+    // §6.4.4: u8 5x5x3, only (4,3,2) inside. Leaf (4,3,1) of the 2-block at (4,2,0) is forced (no
+    // other leaf of the block is a point); its x bit is outside, its y bit (0) coded, its z bit (1)
+    // derived (b = x). The implied 1 needs every derived bit 0, so y is coded, not implied.
+    Volume v = make_volume<uint8_t>({5, 5, 3}, VoxelType::U8,
+                                    [](auto i, auto j, auto k) { return (i == 4 && j == 3 && k == 2) ? 200.0 : 0.0; });
+    s.add("codec2_forced_later_derived.isc",
+          "§6.4.4: u8 5x5x3, only (4,3,2) inside, isovalue 100, m = 4: forced leaf (4,3,1) with its y bit coded "
+          "because its later z bit is derived as 1 (the implied 1 needs every derived bit 0)",
+          codec2_encode(v, {100}, 4));
+  }
   File mixed = enc(b, {150}, 4);  // codec 1
   mixed.surfaces.push_back(codec2_encode(b, {150}, 4).surfaces[0]);
   // §6.4.8: stream 2 as voxel values (the writer keeps them, being shorter, on these surfaces).
