@@ -1610,6 +1610,18 @@ void add_codec2(Suite& s) {
           "because its later z bit is derived as 1 (the implied 1 needs every derived bit 0)",
           codec2_encode(v, {100}, 4));
   }
+  {
+    // §6.4.4: a grid two points wide, full of crossings: the look-ups p - e_x at x = 0 are of points
+    // outside the grid (X = 0). A decoder that took them as the point before p in a raster-ordered
+    // array, (1, j - 1, k), reads a point decided earlier and decodes other symbols.
+    Volume v = make_volume<uint8_t>({2, 9, 7}, VoxelType::U8, [](auto i, auto j, auto k) {
+      return double((i * 7 + j * 13 + k * 29) * 37 % 256);
+    });
+    s.add("codec2_two_wide.isc",
+          "§6.4.4: u8 2x9x7 volume of scattered values, isovalue 128, m = 4: look-ups of p - e_x at x = 0 are "
+          "outside the grid (X = 0), not the point before p in raster order",
+          codec2_encode(v, {128}, 4));
+  }
   File mixed = enc(b, {150}, 4);  // codec 1
   mixed.surfaces.push_back(codec2_encode(b, {150}, 4).surfaces[0]);
   // §6.4.8: stream 2 as voxel values (the writer keeps them, being shorter, on these surfaces).
