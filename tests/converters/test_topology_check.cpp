@@ -381,15 +381,19 @@ TEST(TopologyCheck, GridBoundaryVerticesOfADecodedSurface) {
 // TopologyOptions::parallel runs the orientation part on a second thread and
 // gives the same report: on meshes that pass, that fail (flipped faces, an
 // inside-out cavity, a non-manifold edge), with non-finite positions (no
-// orientation part) and empty.
+// orientation part), empty, and with an index out of range (the report ends
+// early; the second thread's result is dropped).
 TEST(TopologyCheck, ParallelOrientationGivesTheSameReport) {
   Mesh flipped = uv_sphere(24, 32);
   for (size_t f = 0; f < flipped.triangle_count(); f += 7) flip(&flipped, f);
   Mesh nonfinite = octahedron();
   nonfinite.positions[4] = std::nanf("");
+  Mesh out_of_range = octahedron();
+  out_of_range.triangles[5] = 6;  // nothing else is checked: the report ends there, without orientation
   const std::vector<Mesh> meshes = {
       octahedron(), flipped, append(octahedron(2.0f), octahedron(0.5f)),
-      make_mesh({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1}, {0, 1, 2, 1, 0, 3, 0, 1, 4}), nonfinite, Mesh{}};
+      make_mesh({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1}, {0, 1, 2, 1, 0, 3, 0, 1, 4}), nonfinite, Mesh{},
+      out_of_range};
   for (size_t k = 0; k < meshes.size(); ++k) {
     SCOPED_TRACE("mesh " + std::to_string(k));
     TopologyOptions one, two;
@@ -403,7 +407,8 @@ TEST(TopologyCheck, ParallelOrientationGivesTheSameReport) {
     EXPECT_EQ(a.bounds_volume, b.bounds_volume);
     EXPECT_EQ(a.components.size(), b.components.size());
     ASSERT_EQ(a.orientation.has_value(), b.orientation.has_value());
-    EXPECT_EQ(a.orientation.has_value(), k != 4) << "not evaluated with non-finite positions";
+    EXPECT_EQ(a.index_out_of_range, b.index_out_of_range);
+    EXPECT_EQ(a.orientation.has_value(), k != 4 && k != 6) << "not evaluated with non-finite positions or bad indices";
     if (!a.orientation) continue;
     const auto& x = *a.orientation;
     const auto& y = *b.orientation;
