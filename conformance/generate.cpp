@@ -135,6 +135,13 @@ Volume make_volume(Dims d, VoxelType type, F f) {
   return v;
 }
 
+// u8 volume of value 0 but 200 at the one grid point p.
+Volume one_point(Dims d, Dims p) {
+  return make_volume<uint8_t>(d, VoxelType::U8, [p](auto i, auto j, auto k) {
+    return (i == p[0] && j == p[1] && k == p[2]) ? 200.0 : 0.0;
+  });
+}
+
 // Squared distance from the centre c2/2 in doubled (so integer) coordinates.
 int64_t d2(uint32_t i, uint32_t j, uint32_t k, int cx2, int cy2, int cz2) {
   int64_t a = 2 * int64_t(i) - cx2, b = 2 * int64_t(j) - cy2, c = 2 * int64_t(k) - cz2;
@@ -595,8 +602,7 @@ void add_thin(Suite& s) {
         "u8 3x3x3, only the centre voxel is 255: isovalue 128 (an octahedron), isovalue 255 (t = 0 and t = 1 exactly: "
         "q = 0 and q = 2^m - 1), isovalue 1; m = 8",
         enc(one, {128, 255, 1}));
-  Volume corner = make_volume<uint8_t>(
-      {3, 3, 3}, VoxelType::U8, [](auto i, auto j, auto k) { return (i == 0 && j == 0 && k == 0) ? 200.0 : 0.0; });
+  Volume corner = one_point({3, 3, 3}, {0, 0, 0});
   s.add("single_voxel_corner.isc",
         "u8 3x3x3, only voxel (0,0,0) is 200, isovalue 100, m = 4: one triangle on the grid corner, origin_inside = 1",
         enc(corner, {100}, 4));
@@ -734,12 +740,10 @@ void add_cases(Suite& s) {
 }
 
 void add_spec_examples(Suite& s) {
-  Volume w = make_volume<uint8_t>({3, 3, 3}, VoxelType::U8,
-                                  [](auto i, auto j, auto k) { return (i == 1 && j == 1 && k == 1) ? 200.0 : 0.0; });
+  Volume w = one_point({3, 3, 3}, {1, 1, 1});
   s.add("spec_worked_example.isc", "the worked example of spec §13: u8 3x3x3, centre 200, isovalue 100, m = 4",
         enc(w, {100}, 4));
-  Volume o = make_volume<uint8_t>({3, 2, 2}, VoxelType::U8,
-                                  [](auto i, auto j, auto k) { return (i == 2 && j == 1 && k == 1) ? 200.0 : 0.0; });
+  Volume o = one_point({3, 2, 2}, {2, 1, 1});
   s.add(
       "spec_octree_example.isc",
       "the octree illustration of spec §10.1: 3x2x2 grid, only point (2,1,1) inside; octree bytes 80 B0, symbols 1 4 2",
@@ -1571,8 +1575,7 @@ Volume codec2_blob() {  // u8 13x11x9: two blobs, a smooth ramp between them
 }
 
 void add_codec2(Suite& s) {
-  Volume w = make_volume<uint8_t>({3, 3, 3}, VoxelType::U8,
-                                  [](auto i, auto j, auto k) { return (i == 1 && j == 1 && k == 1) ? 200.0 : 0.0; });
+  Volume w = one_point({3, 3, 3}, {1, 1, 1});
   s.add("codec2_example.isc",
         "spec §6.4.7 example: the §13 volume (u8 3x3x3, centre 200, isovalue 100, m = 4) with codec 2; streams "
         "7F FF 80 00, 06 10 53 AB 00, 00 00 00 00",
@@ -1584,8 +1587,7 @@ void add_codec2(Suite& s) {
           codec2_encode(b, {60, 150, 230}, m));
   s.add("codec2_blob_closed.isc", "codec 2: the codec2_blob volume with --close (15x13x11 grid), isovalue 100, m = 6",
         codec2_encode(b, {100}, 6, true));
-  Volume corner = make_volume<uint8_t>({2, 2, 2}, VoxelType::U8,
-                                       [](auto i, auto j, auto k) { return (i + j + k == 0) ? 200.0 : 0.0; });
+  Volume corner = one_point({2, 2, 2}, {0, 0, 0});
   s.add("codec2_depth1.isc",
         "codec 2: u8 2x2x2 grid (d = 1: stream 0 holds no bit, 00 00 00 00), only (0,0,0) inside, m = 4",
         codec2_encode(corner, {100}, 4));
@@ -1603,8 +1605,7 @@ void add_codec2(Suite& s) {
     // §6.4.4: u8 5x5x3, only (4,3,2) inside. Leaf (4,3,1) of the 2-block at (4,2,0) is forced (no
     // other leaf of the block is a point); its x bit is outside, its y bit (0) coded, its z bit (1)
     // derived (b = x). The implied 1 needs every derived bit 0, so y is coded, not implied.
-    Volume v = make_volume<uint8_t>({5, 5, 3}, VoxelType::U8,
-                                    [](auto i, auto j, auto k) { return (i == 4 && j == 3 && k == 2) ? 200.0 : 0.0; });
+    Volume v = one_point({5, 5, 3}, {4, 3, 2});
     s.add("codec2_forced_later_derived.isc",
           "§6.4.4: u8 5x5x3, only (4,3,2) inside, isovalue 100, m = 4: forced leaf (4,3,1) with its y bit coded "
           "because its later z bit is derived as 1 (the implied 1 needs every derived bit 0)",
@@ -1744,8 +1745,7 @@ void add_invalid_codec2(Suite& s) {
   }
   // §6.4.4 rule 1: on a 2x2x2 grid the root is the 2-block; a symbol stream of
   // zero bytes decodes every coded bit as 0, and leaf (1,1,1) has no edge in the grid.
-  Volume corner = make_volume<uint8_t>({2, 2, 2}, VoxelType::U8,
-                                       [](auto i, auto j, auto k) { return (i + j + k == 0) ? 200.0 : 0.0; });
+  Volume corner = one_point({2, 2, 2}, {0, 0, 0});
   File forced = codec2_encode(corner, {100}, 4);
   forced.surfaces[0].stream[1].assign(16, 0);
   s.bad_decode("codec2_forced_leaf_empty.isc",
@@ -1753,8 +1753,7 @@ void add_invalid_codec2(Suite& s) {
                ErrorCode::StreamCorrupt, forced);
   // §6.4.5 rule 5: m = 1; every model is fresh at the first q-value: mode 0,
   // k = 1 = m, mantissa bit 1, so u = 2 >= 2^m.
-  Volume w = make_volume<uint8_t>({3, 3, 3}, VoxelType::U8,
-                                  [](auto i, auto j, auto k) { return (i == 1 && j == 1 && k == 1) ? 200.0 : 0.0; });
+  Volume w = one_point({3, 3, 3}, {1, 1, 1});
   File range = codec2_encode(w, {100}, 1);
   detail::RangeEncoder e;
   detail::BitModel mode, k0, mant;
