@@ -281,9 +281,6 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
     // that many would not fit in memory), and reported in file order as one
     // after the other would be.
     const TopologyPlan plan = a.topology ? topology_plan(file, results) : TopologyPlan{results.size(), false};
-    const size_t workers = plan.workers;
-    const bool spare_core = plan.orientation_thread;
-    (void)spare_core;
     if (results.size() > 1)
       progress.show(format(a.topology ? "decoding and checking the topology of %zu surfaces ..." : "decoding %zu surfaces ...",
                            results.size()));
@@ -306,7 +303,7 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
               convert::TopologyOptions options;
               options.on_grid_boundary = convert::grid_boundary_vertices(file, s.index);
               options.on_grid_boundary.resize(mesh.vertex_count(), 0);  // vertices past E lie on no grid edge
-              options.parallel = spare_core;
+              options.parallel = plan.orientation_thread;
               s.topology = convert::check_topology(mesh, options);
             }
 #endif
@@ -314,7 +311,7 @@ int validate_file(const std::string& input, const ValidateArgs& a, Json* json) {
             s.error = e;
           }
         },
-        workers);
+        plan.workers);
     for (const std::exception_ptr& e : other)
       if (e) std::rethrow_exception(e);
     for (const SurfaceResult& s : results) {
