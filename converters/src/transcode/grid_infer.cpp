@@ -17,7 +17,6 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
-#include <unordered_map>
 
 #include "transcode/transcode.h"
 
@@ -43,18 +42,39 @@ double ulp32(double x) {
   return double(std::nextafter(f, std::numeric_limits<float>::infinity())) - double(f);
 }
 
-struct PosHash {
-  size_t operator()(const std::array<double, 3>& p) const {
+// The first vertex at the same position as each vertex (the same three
+// binary64 bit patterns), by open addressing in a table of at least twice as
+// many slots as vertices.
+std::vector<uint32_t> weld_groups(const std::vector<double>& xyz) {
+  const size_t V = xyz.size() / 3;
+  size_t cap = 16;
+  while (cap < 2 * V) cap <<= 1;
+  std::vector<uint32_t> slot(cap, 0);  // vertex + 1, 0 = empty
+  std::vector<uint32_t> group(V);
+  for (size_t v = 0; v < V; ++v) {
+    const double* x = &xyz[3 * v];
     uint64_t h = 0;
-    for (double d : p) {
+    for (int a = 0; a < 3; ++a) {
       uint64_t b;
-      std::memcpy(&b, &d, 8);
+      std::memcpy(&b, &x[a], 8);
       h = (h ^ b) * 0x100000001B3ull;
       h ^= h >> 29;
     }
-    return size_t(h);
+    for (size_t i = size_t(h) & (cap - 1);; i = (i + 1) & (cap - 1)) {
+      if (slot[i] == 0) {
+        slot[i] = uint32_t(v + 1);
+        group[v] = uint32_t(v);
+        break;
+      }
+      const uint32_t w = slot[i] - 1;
+      if (std::memcmp(&xyz[3 * size_t(w)], x, 3 * sizeof(double)) == 0) {
+        group[v] = w;
+        break;
+      }
+    }
   }
-};
+  return group;
+}
 
 GridFit fail(GridFit g, std::string why) {
   g.ok = false;
@@ -189,22 +209,24 @@ GridFit fit_grid(const std::vector<double>& xyz, const std::vector<uint32_t>& tr
   // the four corner edges of the box, which have only the one cell.
   std::vector<double> smin(idx), smax(idx);
   {
-    std::unordered_map<std::array<double, 3>, uint32_t, PosHash> weld;
-    std::vector<uint32_t> group(V);
-    weld.reserve(V);
-    for (size_t v = 0; v < V; ++v)
-      group[v] = weld.try_emplace({xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]}, uint32_t(v)).first->second;
-    for (size_t t = 0; t < T; ++t)
+    const std::vector<uint32_t> group = weld_groups(xyz);
+    // The star's box grows by each triangle's box (in lattice indices).
+    for (size_t t = 0; t < T; ++t) {
+      const uint32_t* tv = &triangles[3 * t];
+      double tmin[3], tmax[3];
+      for (int a = 0; a < 3; ++a) {
+        const double x0 = idx[3 * size_t(tv[0]) + a], x1 = idx[3 * size_t(tv[1]) + a], x2 = idx[3 * size_t(tv[2]) + a];
+        tmin[a] = std::min(std::min(x0, x1), x2);
+        tmax[a] = std::max(std::max(x0, x1), x2);
+      }
       for (int k = 0; k < 3; ++k) {
-        uint32_t gv = group[triangles[3 * t + k]];
-        for (int e = 0; e < 3; ++e) {
-          uint32_t w = triangles[3 * t + e];
-          for (int a = 0; a < 3; ++a) {
-            smin[3 * size_t(gv) + a] = std::min(smin[3 * size_t(gv) + a], idx[3 * size_t(w) + a]);
-            smax[3 * size_t(gv) + a] = std::max(smax[3 * size_t(gv) + a], idx[3 * size_t(w) + a]);
-          }
+        const size_t gv = group[tv[k]];
+        for (int a = 0; a < 3; ++a) {
+          smin[3 * gv + a] = std::min(smin[3 * gv + a], tmin[a]);
+          smax[3 * gv + a] = std::max(smax[3 * gv + a], tmax[a]);
         }
       }
+    }
     for (size_t v = 0; v < V; ++v)
       if (group[v] != v)
         for (int a = 0; a < 3; ++a) smin[3 * v + a] = smin[3 * size_t(group[v]) + a], smax[3 * v + a] = smax[3 * size_t(group[v]) + a];

@@ -44,9 +44,11 @@ CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vecto
       r.axis = int(id & 3);
       idx = id >> 2;
     }
-    r.p[0] = int64_t(idx % uint64_t(nx));
-    r.p[1] = int64_t((idx / uint64_t(nx)) % uint64_t(ny));
-    r.p[2] = int64_t(idx / (uint64_t(nx) * uint64_t(ny)));
+    // idx < 2^30 grid points or cells (grid_infer.cpp): 32-bit divisions.
+    const uint32_t q = uint32_t(idx), row = q / uint32_t(nx);
+    r.p[0] = int64_t(q - row * uint32_t(nx));
+    r.p[1] = int64_t(row % uint32_t(ny));
+    r.p[2] = int64_t(row / uint32_t(ny));
     return r;
   };
   auto contains = [](const int64_t* c, const Ident& x) {

@@ -32,7 +32,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <unordered_map>
+#include <cstring>
 
 #include "codec/codelist.h"
 #include "transcode/transcode.h"
@@ -65,10 +65,12 @@ std::string fmt3(const std::array<double, 3>& v) { return fmt(v[0]) + ", " + fmt
 struct EdgeRec {
   double t = 0, tmin = 0, tmax = 0;
   double n[3] = {0, 0, 0};
+  uint64_t key = 0;  // p * 3 + a
   uint32_t first = 0, count = 0;
 };
 struct PointRec {
   double n[3] = {0, 0, 0};
+  uint64_t p = 0;
   uint32_t first = 0, count = 0;
 };
 struct Region {
@@ -98,12 +100,32 @@ class Transcoder {
 
  private:
   size_t index(int64_t i, int64_t j, int64_t k) const { return size_t(i) + size_t(nx_) * (size_t(j) + size_t(ny_) * size_t(k)); }
-  void coords(size_t p, uint32_t* c) const {
-    c[0] = uint32_t(p % nx_);
-    c[1] = uint32_t((p / nx_) % ny_);
-    c[2] = uint32_t(p / (size_t(nx_) * ny_));
+  void coords(size_t p, uint32_t* c) const {  // p < N <= 2^30 (grid_infer.cpp): 32-bit divisions
+    const uint32_t q = uint32_t(p), row = q / nx_;
+    c[0] = q - row * nx_;
+    c[1] = row % ny_;
+    c[2] = row / ny_;
   }
   size_t step(int a) const { return a == 0 ? 1 : a == 1 ? size_t(nx_) : size_t(nx_) * ny_; }
+  // The record of strict crossing (p, a) (flags_ bit a) and of grid-point
+  // vertex p (kMergedFlag). The records are in key order, so a record's slot
+  // is the number of flag bits of its kind before it: a prefix count per 8
+  // grid points plus the bits of the points before p in its group of 8.
+  void build_ranks();
+  size_t rank_before(size_t p, uint64_t mask) const {
+    uint64_t w;
+    std::memcpy(&w, &flags_[p & ~size_t(7)], 8);  // flags_ has 8 bytes of padding
+    const unsigned lane = unsigned(p & 7);
+    const uint64_t below = lane ? w & ((uint64_t(1) << (8 * lane)) - 1) : 0;
+    return size_t(__builtin_popcountll(below & mask));
+  }
+  EdgeRec& edge(size_t p, int a) {
+    return edges_[erank_[p >> 3] + rank_before(p, 0x0707070707070707ull) +
+                  size_t(__builtin_popcount(flags_[p] & ((1u << a) - 1)))];
+  }
+  const EdgeRec& edge(size_t p, int a) const { return const_cast<Transcoder*>(this)->edge(p, a); }
+  PointRec& point(size_t p) { return points_[prank_[p >> 3] + rank_before(p, 0x0808080808080808ull)]; }
+  const PointRec& point(size_t p) const { return const_cast<Transcoder*>(this)->point(p); }
   uint8_t sign(size_t p) const {
     int32_t l = label_[p];
     if (l == kMergedLabel) return M_;
@@ -130,8 +152,9 @@ class Transcoder {
   std::vector<uint8_t> flags_;
   std::vector<int32_t> label_;
   std::vector<Region> regions_;
-  std::unordered_map<uint64_t, EdgeRec> edges_;   // key p*3 + a
-  std::unordered_map<uint64_t, PointRec> points_;  // key p
+  std::vector<EdgeRec> edges_;    // strict crossings, by key p*3 + a (edge())
+  std::vector<PointRec> points_;  // grid-point vertices, by p (point())
+  std::vector<uint32_t> erank_, prank_;  // per 8 grid points: records before them
   std::vector<double> vnormal_;                    // per input vertex, world
   CellTopology input_topology_;
   uint8_t M_ = 1;
@@ -139,7 +162,7 @@ class Transcoder {
 };
 
 uint16_t Transcoder::qcode(size_t p, int a) const {
-  if (flags_[p] & (1u << a)) return quantize_t(edges_.at(uint64_t(p) * 3 + uint64_t(a)).t, m_, true);
+  if (flags_[p] & (1u << a)) return quantize_t(edge(p, a).t, m_, true);
   if (flags_[p] & kMergedFlag) return 0;                     // crossing at the lower end: t = 0
   return uint16_t((uint32_t(1) << m_) - 1);                  // at the upper end: t = 1
 }
@@ -156,7 +179,7 @@ std::string Transcoder::collect() {
     for (int k = 0; k < 3; ++k)
       for (int r = 0; r < 3; ++r) vnormal_[3 * size_t(tris_[3 * t + k]) + r] += n[r];
   }
-  flags_.assign(N_, 0);
+  flags_.assign(N_ + 8, 0);  // + 8: rank_before reads whole groups of 8
   std::vector<uint64_t> ids(V);
   for (size_t v = 0; v < V; ++v) {
     const VertexClass& c = fit_.vertices[v];
@@ -169,43 +192,51 @@ std::string Transcoder::collect() {
     size_t p = index(c.p[0], c.p[1], c.p[2]);
     if (c.kind == VertexKind::Edge) {
       ids[v] = id_edge(p, c.axis);
-      auto [it, fresh] = edges_.try_emplace(uint64_t(p) * 3 + c.axis);
-      EdgeRec& e = it->second;
-      if (fresh) {
+      flags_[p] |= uint8_t(1u << c.axis);
+    } else if (c.kind == VertexKind::Point) {
+      ids[v] = id_point(p);
+      flags_[p] |= kMergedFlag;
+    } else {
+      ids[v] = id_cell_centre(p);
+    }
+  }
+  build_ranks();
+  for (size_t v = 0; v < V; ++v) {  // in vertex order: `first` is the first vertex of each
+    const VertexClass& c = fit_.vertices[v];
+    if (c.kind == VertexKind::Interior) continue;
+    const size_t p = size_t(ids[v] >> 2);
+    if (c.kind == VertexKind::Edge) {
+      EdgeRec& e = edge(p, c.axis);
+      if (e.count == 0) {
         e.t = e.tmin = e.tmax = c.t;
         e.first = uint32_t(v);
+        e.key = uint64_t(p) * 3 + c.axis;
       } else {
         ++duplicates;
         e.tmin = std::min(e.tmin, c.t), e.tmax = std::max(e.tmax, c.t);
       }
       ++e.count;
       for (int r = 0; r < 3; ++r) e.n[r] += vnormal_[3 * v + r];
-      flags_[p] |= uint8_t(1u << c.axis);
-    } else if (c.kind == VertexKind::Point) {
-      ids[v] = id_point(p);
-      auto [it, fresh] = points_.try_emplace(uint64_t(p));
-      PointRec& r = it->second;
-      if (fresh) r.first = uint32_t(v);
+    } else {
+      PointRec& r = point(p);
+      if (r.count == 0) r.first = uint32_t(v), r.p = p;
       ++r.count;
       ++merged_input;
       for (int k = 0; k < 3; ++k) r.n[k] += vnormal_[3 * v + k];
-      flags_[p] |= kMergedFlag;
-    } else {
-      ids[v] = id_cell_centre(p);
     }
   }
   merged_points = points_.size();
   strict_edges = edges_.size();
-  for (const auto& [key, e] : edges_) {
-    const int a = int(key % 3);
+  for (const EdgeRec& e : edges_) {
+    const int a = int(e.key % 3);
     if ((e.tmax - e.tmin) * fit_.spacing[a] > 2 * fit_.point_tolerance)
       return "vertices " + std::to_string(e.first) + " and others lie on one grid edge at different places (t from " +
              fmt(e.tmin) + " to " + fmt(e.tmax) + "): the mesh holds more than one surface";
   }
   // A strict crossing next to a grid-point vertex would need v = c at one end and v != c there.
-  for (const auto& [key, e] : edges_) {
-    size_t p = size_t(key / 3);
-    int a = int(key % 3);
+  for (const EdgeRec& e : edges_) {
+    size_t p = size_t(e.key / 3);
+    int a = int(e.key % 3);
     if ((flags_[p] & kMergedFlag) || (flags_[p + step(a)] & kMergedFlag))
       return "vertex " + std::to_string(e.first) + " lies strictly inside a grid edge that ends at another vertex";
   }
@@ -219,6 +250,23 @@ std::string Transcoder::collect() {
     notices.push_back(std::to_string(input_topology_.unplaced_triangles) +
                       " input triangles span more than one grid cell (counted as topology differences)");
   return "";
+}
+
+void Transcoder::build_ranks() {
+  const size_t groups = N_ / 8 + 1;
+  erank_.resize(groups);
+  prank_.resize(groups);
+  uint64_t e = 0, q = 0;
+  for (size_t g = 0; g < groups; ++g) {
+    erank_[g] = uint32_t(e);
+    prank_[g] = uint32_t(q);
+    uint64_t w;
+    std::memcpy(&w, &flags_[8 * g], 8);
+    e += uint64_t(__builtin_popcountll(w & 0x0707070707070707ull));
+    q += uint64_t(__builtin_popcountll(w & 0x0808080808080808ull));
+  }
+  edges_.assign(size_t(e), EdgeRec{});
+  points_.assign(size_t(q), PointRec{});
 }
 
 void Transcoder::flood() {
@@ -357,9 +405,10 @@ void Transcoder::build_code_list(CodeList* list, bool* origin_inside) {
         }
         if (sym) entries.push_back({morton_key(i, j, k), p, sym});
       }
-  for (const auto& [p, r] : points_) {
+  for (const PointRec& r : points_) {
+    const size_t p = size_t(r.p);
     uint32_t c[3];
-    coords(size_t(p), c);
+    coords(p, c);
     bool any = false;
     for (int a = 0; a < 3 && !any; ++a) {
       if (c[a] > 0 && sg[p - step(a)] != sg[p]) any = true;
@@ -393,9 +442,9 @@ std::string Transcoder::run(ToIscReport* rep) {
            "), so the mesh is not a complete marching-cubes surface of this grid";
 
   // Orientation votes of the strict crossings.
-  for (const auto& [key, e] : edges_) {
-    size_t p = size_t(key / 3);
-    int a = int(key % 3);
+  for (const EdgeRec& e : edges_) {
+    size_t p = size_t(e.key / 3);
+    int a = int(e.key % 3);
     double toward_upper = e.n[a] * fit_.spacing[a];  // world normal as an index-space covector
     if (toward_upper == 0) continue;
     Region& R = regions_[size_t(label_[p] >> 1)];
@@ -492,9 +541,10 @@ std::string Transcoder::run(ToIscReport* rep) {
   // Without strict crossings the orientation comes from the grid-point vertices' normals.
   {
     uint64_t with = 0, against = 0;
-    for (const auto& [p, r] : points_) {
+    for (const PointRec& r : points_) {
+      const size_t p = size_t(r.p);
       uint32_t c[3];
-      coords(size_t(p), c);
+      coords(p, c);
       double dot = 0;
       for (int a = 0; a < 3; ++a) {
         if (c[a] > 0 && sign(p - step(a)) != M_) dot -= r.n[a] * fit_.spacing[a];
@@ -556,7 +606,7 @@ std::string Transcoder::run(ToIscReport* rep) {
       for (int a = 0; a < 3; ++a) {
         if (!(back.symbols[i] & (1u << a))) continue;
         if (flags_[p] & (1u << a)) {
-          const EdgeRec& e = edges_.at(uint64_t(p) * 3 + a);
+          const EdgeRec& e = edge(p, a);
           double d = e.n[0] * dn[3 * n] + e.n[1] * dn[3 * n + 1] + e.n[2] * dn[3 * n + 2];
           if (d > 0) ++same;
           if (d < 0) ++flipped;
@@ -581,9 +631,9 @@ std::string Transcoder::run(ToIscReport* rep) {
       for (int a = 0; a < 3; ++a) {
         if (!(back.symbols[i] & (1u << a))) continue;
         uint32_t src;
-        if (flags_[p] & (1u << a)) src = edges_.at(uint64_t(p) * 3 + a).first;
-        else if (flags_[p] & kMergedFlag) src = points_.at(p).first;
-        else src = points_.at(p + step(a)).first;
+        if (flags_[p] & (1u << a)) src = edge(p, a).first;
+        else if (flags_[p] & kMergedFlag) src = point(p).first;
+        else src = point(p + step(a)).first;
         double d2 = 0;
         for (int r = 0; r < 3; ++r) {
           double d = double(decoded.positions[3 * n + r]) - xyz_[3 * size_t(src) + r];
