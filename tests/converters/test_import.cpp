@@ -600,6 +600,12 @@ TEST(ImportObj, BadNumbers) {
   EXPECT_IMPORT_ERROR(write_text("nan_v.obj", "v 0 nan 0\n"), ErrorCode::VolumeData, "line 1");
 }
 
+TEST(ImportObj, CoordinateBeyondFloat32NamesTheVertex) {
+  // 1e39 is a finite double but no float32: the importer names the vertex by its number in the file.
+  EXPECT_IMPORT_ERROR(write_text("huge_v.obj", "v 0 0 0\nv 1 0 0\nv 0 1e39 0\nf 1 2 3\n"), ErrorCode::VolumeData,
+                      "vertex 3", "float32 range");
+}
+
 TEST(ImportObj, TruncatedFile) {
   // Cut inside a face: the last face refers to a vertex that never comes.
   EXPECT_IMPORT_ERROR(write_text("truncated.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3"), ErrorCode::VolumeData, "line 3");

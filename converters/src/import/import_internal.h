@@ -82,8 +82,11 @@ class MeshSink {
   // Starts a part on vertices already added (at `base`, by an earlier part
   // with the same transform).
   void reuse_part(uint32_t base, const Xform& x, bool flip);
-  // Position of the part's next vertex; throws on non-finite input or output.
+  // Position of the part's next vertex; throws on non-finite input or output,
+  // naming it by `where`, or as "vertex `number`" (OBJ: 1-based, so that a
+  // file of millions of vertices builds no label unless one is wrong).
   void vertex(double x, double y, double z, const std::string& where);
+  void vertex(double x, double y, double z, uint64_t number);
   // Triangle of part-local indices (already checked against the part's count).
   void triangle(uint32_t a, uint32_t b, uint32_t c);
   // Polygon as a fan around its first vertex (convex polygons); at least 3.
@@ -91,6 +94,8 @@ class MeshSink {
 
  private:
   void check_triangle_budget(uint64_t more);
+  template <class Where>
+  void add_vertex(double x, double y, double z, const Where& where);
   Mesh* mesh_;
   std::string source_;
   Xform xform_;

@@ -122,19 +122,28 @@ void MeshSink::reuse_part(uint32_t base, const Xform& x, bool flip) {
   base_ = base;
 }
 
-void MeshSink::vertex(double x, double y, double z, const std::string& where) {
+template <class Where>
+void MeshSink::add_vertex(double x, double y, double z, const Where& where) {
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
-    throw Error(kMeshDataError, source_ + ": " + where + ": vertex coordinate is not finite");
+    throw Error(kMeshDataError, source_ + ": " + where() + ": vertex coordinate is not finite");
   }
   const double in[3] = {x, y, z};
   double out[3];
   xform_.apply(in, out);
   for (double v : out) {
     if (!std::isfinite(v) || std::fabs(v) > double(std::numeric_limits<float>::max())) {
-      throw Error(kMeshDataError, source_ + ": " + where + ": transformed vertex is beyond the float32 range");
+      throw Error(kMeshDataError, source_ + ": " + where() + ": transformed vertex is beyond the float32 range");
     }
     mesh_->positions.push_back(float(v));
   }
+}
+
+void MeshSink::vertex(double x, double y, double z, const std::string& where) {
+  add_vertex(x, y, z, [&where] { return where; });
+}
+
+void MeshSink::vertex(double x, double y, double z, uint64_t number) {
+  add_vertex(x, y, z, [number] { return "vertex " + std::to_string(number); });
 }
 
 void MeshSink::check_triangle_budget(uint64_t more) {

@@ -13,6 +13,7 @@
 // - A backslash at the end of a line continues it on the next line.
 #include <cmath>
 #include <cstring>
+#include <string_view>
 
 #include "import/import_internal.h"
 #include "util/read_file.h"
@@ -30,29 +31,27 @@ bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' |
 
 class ObjParser {
  public:
-  ObjParser(const std::string& text, const std::string& name) : text_(text), name_(name) {}
+  ObjParser(const char* text, size_t size, const std::string& name) : text_(text), size_(size), name_(name) {}
 
   ImportedMesh parse() {
     size_t pos = 0;
-    const size_t n = text_.size();
+    const size_t n = size_;
     std::string joined;
     while (pos < n) {
       ++line_;
       const uint32_t first_line = line_;
-      size_t eol = text_.find('\n', pos);
-      if (eol == std::string::npos) eol = n;
-      const char* b = text_.data() + pos;
-      const char* e = text_.data() + eol;
+      size_t eol = next_eol(pos);
+      const char* b = text_ + pos;
+      const char* e = text_ + eol;
       pos = eol + 1;
       // Line continuation: join with the following lines.
       if (ends_with_backslash(b, e)) {
         joined.assign(b, trim_right(b, e) - 1);
         while (pos < n) {
           ++line_;
-          size_t eol2 = text_.find('\n', pos);
-          if (eol2 == std::string::npos) eol2 = n;
-          const char* b2 = text_.data() + pos;
-          const char* e2 = text_.data() + eol2;
+          size_t eol2 = next_eol(pos);
+          const char* b2 = text_ + pos;
+          const char* e2 = text_ + eol2;
           pos = eol2 + 1;
           joined.push_back(' ');
           if (ends_with_backslash(b2, e2)) {
@@ -71,6 +70,11 @@ class ObjParser {
   }
 
  private:
+  // The end of the line that starts at pos: its '\n', or the end of the text.
+  size_t next_eol(size_t pos) const {
+    const void* nl = std::memchr(text_ + pos, '\n', size_ - pos);
+    return nl ? size_t(static_cast<const char*>(nl) - text_) : size_;
+  }
   static const char* trim_right(const char* b, const char* e) {
     while (e > b && is_space(e[-1])) --e;
     return e;
@@ -103,7 +107,7 @@ class ObjParser {
     const char *kb, *ke;
     const char* p = b;
     if (!token(&p, e, &kb, &ke)) return;
-    const std::string key(kb, ke);
+    const std::string_view key(kb, size_t(ke - kb));
     if (key == "v") {
       double xyz[3];
       for (int i = 0; i < 3; ++i) {
@@ -160,8 +164,9 @@ class ObjParser {
                key == "end" || key == "con" || key == "ctech" || key == "stech") {
       // Attributes and grouping: nothing to do for a position-only mesh.
     } else {
-      notices_.add("unknown statement '" + key.substr(0, 32) + "'", "line " + std::to_string(line), "ignored",
-                   "unknown statements '" + key.substr(0, 32) + "'");
+      const std::string shown(key.substr(0, 32));
+      notices_.add("unknown statement '" + shown + "'", "line " + std::to_string(line), "ignored",
+                   "unknown statements '" + shown + "'");
     }
   }
 
@@ -183,7 +188,7 @@ class ObjParser {
     MeshSink sink(&out.mesh, name_);
     sink.begin_part(Xform(), false, nv, "vertices");
     for (size_t i = 0; i < positions_.size(); i += 3) {
-      sink.vertex(positions_[i], positions_[i + 1], positions_[i + 2], "vertex " + std::to_string(i / 3 + 1));
+      sink.vertex(positions_[i], positions_[i + 1], positions_[i + 2], i / 3 + 1);
     }
     positions_ = {};
     out.mesh.triangles.reserve(size_t(3 * triangles_));
@@ -193,7 +198,8 @@ class ObjParser {
     return out;
   }
 
-  const std::string& text_;
+  const char* text_;
+  size_t size_;
   const std::string& name_;
   uint32_t line_ = 0;
   std::vector<double> positions_;
@@ -207,13 +213,12 @@ class ObjParser {
 }  // namespace
 
 ImportedMesh read_obj_text(const std::string& text, const std::string& name) {
-  return ObjParser(text, name).parse();
+  return ObjParser(text.data(), text.size(), name).parse();
 }
 
 ImportedMesh read_obj(const std::string& path) {
   const std::vector<uint8_t> bytes = isc::detail::read_whole_file(path);
-  const std::string text(bytes.begin(), bytes.end());
-  return read_obj_text(text, path);
+  return ObjParser(reinterpret_cast<const char*>(bytes.data()), bytes.size(), path).parse();
 }
 
 }  // namespace isc::convert::detail
