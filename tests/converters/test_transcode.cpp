@@ -691,6 +691,49 @@ TEST(Transcode, RejectsMeshesOffTheGrid) {
   EXPECT_NE(r.why.find("no triangles"), std::string::npos) << r.why;
 }
 
+TEST(Transcode, RejectsAMissingCrossing) {
+  // A libisc-decoded mesh without one of its vertices (and that vertex's
+  // triangles): one crossed grid edge is missing, so no inside/outside field
+  // has the remaining crossings, and the error names a grid point next to it.
+  const std::string p = std::string(ISC_SHARED_DATA) + "/fuel.nii.gz";
+  isc::Volume vol = exists(p) ? isc::read_volume(p) : worked_example();
+  isc::EncodeOptions eo;
+  eo.isovalues = {exists(p) ? 50.0 : 100.0};
+  const isc::Mesh full = isc::decode(isc::encode(vol, eo), 0);
+  const uint32_t gone = uint32_t(full.vertex_count() / 2);
+  ImportedMesh in;
+  in.source = "holed.obj";
+  for (size_t v = 0; v < full.vertex_count(); ++v)
+    if (v != gone) in.mesh.positions.insert(in.mesh.positions.end(), &full.positions[3 * v], &full.positions[3 * v + 3]);
+  for (size_t t = 0; t < full.triangle_count(); ++t) {
+    const uint32_t* c = &full.triangles[3 * t];
+    if (c[0] == gone || c[1] == gone || c[2] == gone) continue;
+    for (int k = 0; k < 3; ++k) in.mesh.triangles.push_back(c[k] - (c[k] > gone ? 1 : 0));
+  }
+  ToIscOptions opt;  // the volume's grid, so that the named point is in its indices
+  opt.grid.origin = std::array<double, 3>{vol.affine.m[0][3], vol.affine.m[1][3], vol.affine.m[2][3]};
+  opt.grid.spacing = std::array<double, 3>{vol.affine.m[0][0], vol.affine.m[1][1], vol.affine.m[2][2]};
+  opt.grid.dims = vol.dims;
+  ToIscReport r;
+  EXPECT_FALSE(transcode(in, opt, &r).has_value());
+  EXPECT_NE(r.why.find("holed.obj: not a grid-edge mesh"), std::string::npos) << r.why;
+  EXPECT_NE(r.why.find("bound no inside/outside field"), std::string::npos) << r.why;
+  const size_t at = r.why.find(" conflict");
+  ASSERT_NE(at, std::string::npos) << r.why;
+  const size_t pt = r.why.find("(first near grid point (", at);
+  ASSERT_NE(pt, std::string::npos) << r.why;
+  long n = 0;
+  int x = 0, y = 0, z = 0;
+  ASSERT_EQ(std::sscanf(r.why.c_str() + r.why.rfind(':', at) + 2, "%ld", &n), 1) << r.why;
+  EXPECT_GE(n, 1);
+  ASSERT_EQ(std::sscanf(r.why.c_str() + pt, "(first near grid point (%d, %d, %d)", &x, &y, &z), 3) << r.why;
+  const int named[3] = {x, y, z};
+  for (int a = 0; a < 3; ++a) {  // the removed vertex lies on an edge of grid point floor(its index position)
+    const double idx = (double(full.positions[3 * gone + a]) - vol.affine.m[a][3]) / vol.affine.m[a][a];
+    EXPECT_LE(std::abs(named[a] - int(std::floor(idx))), 2) << r.why << " axis " << a << " index " << idx;
+  }
+}
+
 TEST(Transcode, PartialGridHints) {
   // Spacing given, or origin given: the rest is inferred; the same crossings.
   const std::string path = kFixtures + "/headsq_mc_iso500.obj";

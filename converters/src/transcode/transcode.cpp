@@ -35,6 +35,7 @@
 #include <cstring>
 
 #include "codec/codelist.h"
+#include "util/bits.h"
 #include "transcode/transcode.h"
 
 namespace isc::convert::detail {
@@ -50,7 +51,6 @@ using isc::detail::PolygonizeResult;
 
 constexpr uint8_t kMergedFlag = 8;     // flags: bit a = strict crossing on the +a edge; bit 3 = grid-point vertex
 constexpr int32_t kMergedLabel = -2;   // label of a grid-point vertex
-constexpr int32_t kUnvisited = -1;
 
 const char* kAxis = "xyz";
 
@@ -117,7 +117,7 @@ class Transcoder {
     std::memcpy(&w, &flags_[p & ~size_t(7)], 8);  // flags_ has 8 bytes of padding
     const unsigned lane = unsigned(p & 7);
     const uint64_t below = lane ? w & ((uint64_t(1) << (8 * lane)) - 1) : 0;
-    return size_t(__builtin_popcountll(below & mask));
+    return size_t(isc::detail::popcount64(below & mask));
   }
   EdgeRec& edge(size_t p, int a) {
     return edges_[erank_[p >> 3] + rank_before(p, 0x0707070707070707ull) +
@@ -262,57 +262,177 @@ void Transcoder::build_ranks() {
     prank_[g] = uint32_t(q);
     uint64_t w;
     std::memcpy(&w, &flags_[8 * g], 8);
-    e += uint64_t(__builtin_popcountll(w & 0x0707070707070707ull));
-    q += uint64_t(__builtin_popcountll(w & 0x0808080808080808ull));
+    e += uint64_t(isc::detail::popcount64(w & 0x0707070707070707ull));
+    q += uint64_t(isc::detail::popcount64(w & 0x0808080808080808ull));
   }
   edges_.assign(size_t(e), EdgeRec{});
   points_.assign(size_t(q), PointRec{});
 }
 
+// The points that are no grid-point vertices, split into regions over the
+// grid edges between them (see the top of this file), in runs: a run is a
+// maximal interval of such points on one grid row along x, connected along x,
+// with the sign flipping at each strict x-crossing. Runs of neighbouring rows
+// (+y, +z) that overlap are joined by the edges between them, each of which
+// fixes the relation between the two runs' signs. A union-find over runs with
+// the parity to the parent keeps those relations; an edge that disagrees with
+// the relation already known is a conflict. A region's number is the order of
+// its first grid point in raster order, whose sign bit (before b) is 0.
 void Transcoder::flood() {
-  label_.assign(N_, kUnvisited);
-  for (size_t p = 0; p < N_; ++p)
-    if (flags_[p] & kMergedFlag) label_[p] = kMergedLabel;
-  std::vector<uint32_t> queue;  // N <= 2^30 (grid_infer.cpp)
-  for (size_t seed = 0; seed < N_; ++seed) {
-    if (label_[seed] != kUnvisited) continue;
-    const int32_t rid = int32_t(regions_.size());  // < N/2 + 1 <= 2^29: labels fit int32
-    regions_.emplace_back();
-    Region& R = regions_.back();
-    uint32_t c[3];
-    coords(seed, c);
-    R.lo = {c[0], c[1], c[2]};
-    R.hi = R.lo;
-    label_[seed] = rid * 2;
-    queue.assign(1, uint32_t(seed));
-    while (!queue.empty()) {
-      size_t p = queue.back();
-      queue.pop_back();
-      coords(p, c);
-      for (int a = 0; a < 3; ++a) R.lo[a] = std::min(R.lo[a], c[a]), R.hi[a] = std::max(R.hi[a], c[a]);
-      const int par = label_[p] & 1;
-      for (int a = 0; a < 3; ++a) {
-        for (int dir = -1; dir <= 1; dir += 2) {
-          if (dir < 0 ? c[a] == 0 : c[a] + 1 >= fit_.dims[a]) continue;
-          size_t q = dir < 0 ? p - step(a) : p + step(a);
-          if (label_[q] == kMergedLabel) {
-            ++R.merged_edges;
-            continue;
-          }
-          size_t lower = dir < 0 ? q : p;
-          int crossed = (flags_[lower] >> a) & 1;
-          int want = par ^ crossed;
-          if (label_[q] == kUnvisited) {
-            label_[q] = rid * 2 + want;
-            queue.push_back(uint32_t(q));
-          } else if ((label_[q] & 1) != want) {
-            if (conflicts++ == 0) {
-              conflict_at_ = "(" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + ")";
-            }
-          }
-        }
+  using isc::detail::popcount64;
+  const uint32_t nx = nx_;
+  const size_t W = (size_t(nx) + 63) / 64, rows = size_t(ny_) * nz_;
+  const uint64_t last = nx % 64 ? (uint64_t(1) << (nx % 64)) - 1 : ~uint64_t(0);
+  // Per row: its strict crossings along x, y and z, its grid-point vertices,
+  // and PP, the parity of the x-crossings before each point.
+  std::vector<uint64_t> X(rows * W, 0), Y(rows * W, 0), Z(rows * W, 0), Mg(rows * W, 0), PP(rows * W, 0);
+  for (size_t r = 0; r < rows; ++r) {
+    const uint8_t* f = &flags_[r * nx];
+    for (uint32_t i = 0; i < nx; ++i) {
+      if (!f[i]) continue;
+      const uint64_t bit = uint64_t(1) << (i % 64);
+      const size_t w = r * W + i / 64;
+      if (f[i] & 1) X[w] |= bit;
+      if (f[i] & 2) Y[w] |= bit;
+      if (f[i] & 4) Z[w] |= bit;
+      if (f[i] & kMergedFlag) Mg[w] |= bit;
+    }
+    isc::detail::row_signs(&X[r * W], &PP[r * W], W, last, 0);
+  }
+  // Runs, in raster order: row, first and last point.
+  struct Run {
+    uint32_t row;
+    uint32_t s, e;  // inclusive
+  };
+  std::vector<Run> runs;
+  std::vector<uint32_t> row_first(rows + 1);
+  for (size_t r = 0; r < rows; ++r) {
+    row_first[r] = uint32_t(runs.size());
+    const uint64_t* m = &Mg[r * W];
+    uint32_t i = 0;
+    while (i < nx) {
+      // skip grid-point vertices, then take the points up to the next one
+      while (i < nx && ((m[i / 64] >> (i % 64)) & 1)) ++i;
+      if (i == nx) break;
+      uint32_t e = i;
+      while (e + 1 < nx && !((m[(e + 1) / 64] >> ((e + 1) % 64)) & 1)) ++e;
+      runs.push_back({uint32_t(r), i, e});
+      i = e + 1;
+    }
+  }
+  row_first[rows] = uint32_t(runs.size());
+  // Bits lo..hi (inclusive) of word w of a row.
+  const auto word_mask = [](size_t w, uint32_t lo, uint32_t hi) {
+    const uint32_t a = std::max<uint32_t>(lo, uint32_t(w * 64)), b = std::min<uint32_t>(hi, uint32_t(w * 64 + 63));
+    if (a > b) return uint64_t(0);
+    const uint64_t up = (b % 64 == 63) ? ~uint64_t(0) : (uint64_t(1) << (b % 64 + 1)) - 1;
+    return up & ~((uint64_t(1) << (a % 64)) - 1);
+  };
+  std::vector<uint32_t> parent(runs.size());
+  std::vector<uint8_t> up(runs.size(), 0);  // sign of the run's PP-relative bit against its parent's
+  for (size_t n = 0; n < runs.size(); ++n) parent[n] = uint32_t(n);
+  const auto find = [&](uint32_t n, uint8_t* parity) {
+    uint32_t root = n;
+    uint8_t par = 0;
+    while (parent[root] != root) par ^= up[root], root = parent[root];
+    // Path compression: every run on the path points at the root.
+    uint8_t rest = par;
+    while (parent[n] != root && n != root) {
+      const uint32_t next = parent[n];
+      const uint8_t step = up[n];
+      parent[n] = root;
+      up[n] = rest;
+      rest ^= step;
+      n = next;
+    }
+    *parity = par;
+    return root;
+  };
+  // Runs A of row r and B of row r2 = r + offset overlap on [lo, hi]; C is
+  // row r's crossings towards r2. Point i of A has the sign bit
+  // rho_A ^ PP_r(i), of B rho_B ^ PP_r2(i), and the edge between them says
+  // rho_A ^ rho_B = PP_r(i) ^ PP_r2(i) ^ C(i) =: D(i).
+  const auto join = [&](uint32_t a, uint32_t b, uint32_t lo, uint32_t hi, size_t r, size_t r2, const uint64_t* C) {
+    uint8_t pa, pb;
+    const uint32_t ra = find(a, &pa), rb = find(b, &pb);
+    int d = -1;  // the relation the union sets, or the one already known
+    if (ra == rb) d = pa ^ pb;
+    size_t bad = 0;
+    uint32_t first_bad = 0;
+    for (size_t w = lo / 64; w <= hi / 64; ++w) {
+      const uint64_t m = word_mask(w, lo, hi);
+      const uint64_t D = (PP[r * W + w] ^ PP[r2 * W + w] ^ C[r * W + w]) & m;
+      if (d < 0) d = int((D >> (std::max<uint32_t>(lo, uint32_t(w * 64)) % 64)) & 1);
+      const uint64_t wrong = d ? (~D & m) : D;
+      if (wrong && !bad) first_bad = uint32_t(w * 64 + __builtin_ctzll(wrong));
+      bad += popcount64(wrong);
+    }
+    if (bad) {
+      if (conflicts == 0) {
+        const uint32_t j = uint32_t(r % ny_), k = uint32_t(r / ny_);
+        conflict_at_ = "(" + std::to_string(first_bad) + ", " + std::to_string(j) + ", " + std::to_string(k) + ")";
+      }
+      conflicts += bad;
+    }
+    if (ra != rb) {  // the smaller root, the earlier run, stays the root
+      const uint32_t lo_root = std::min(ra, rb), hi_root = std::max(ra, rb);
+      parent[hi_root] = lo_root;
+      up[hi_root] = uint8_t(pa ^ pb ^ d);
+    }
+  };
+  for (size_t r = 0; r < rows; ++r) {
+    const uint32_t j = uint32_t(r % ny_), k = uint32_t(r / ny_);
+    for (int axis = 1; axis <= 2; ++axis) {
+      if (axis == 1 ? j + 1 >= ny_ : k + 1 >= nz_) continue;
+      const size_t r2 = axis == 1 ? r + 1 : r + ny_;
+      const uint64_t* C = axis == 1 ? Y.data() : Z.data();
+      uint32_t a = row_first[r], b = row_first[r2];
+      while (a < row_first[r + 1] && b < row_first[r2 + 1]) {
+        const uint32_t lo = std::max(runs[a].s, runs[b].s), hi = std::min(runs[a].e, runs[b].e);
+        if (lo <= hi) join(a, b, lo, hi, r, r2, C);
+        if (runs[a].e < runs[b].e) ++a;
+        else ++b;
       }
     }
+  }
+  // Regions and labels.
+  label_.assign(N_, kMergedLabel);
+  std::vector<uint32_t> rid(runs.size());
+  std::vector<uint8_t> rho(runs.size());  // the run's sign bit: point i has rho ^ PP(i)
+  for (uint32_t n = 0; n < uint32_t(runs.size()); ++n) {
+    const Run& u = runs[n];
+    const uint32_t j = uint32_t(u.row % ny_), k = uint32_t(u.row / ny_);
+    const uint64_t* pp = &PP[size_t(u.row) * W];
+    uint8_t par;
+    const uint32_t root = find(n, &par);
+    if (root == n) {  // its first point is the region's first: sign bit 0
+      rid[n] = uint32_t(regions_.size());
+      rho[n] = uint8_t((pp[u.s / 64] >> (u.s % 64)) & 1);
+      regions_.emplace_back();
+      Region& R = regions_.back();
+      R.lo = {u.s, j, k};
+      R.hi = R.lo;
+    } else {
+      rid[n] = rid[root];
+      rho[n] = uint8_t(rho[root] ^ par);
+    }
+    Region& R = regions_[rid[n]];
+    R.lo = {std::min(R.lo[0], u.s), std::min(R.lo[1], j), std::min(R.lo[2], k)};
+    R.hi = {std::max(R.hi[0], u.e), std::max(R.hi[1], j), std::max(R.hi[2], k)};
+    // Edges to grid-point vertices: the ends of the run along x (a run ends
+    // at one or at the grid's side), and the merged points beside it in the
+    // rows +-y, +-z.
+    uint64_t merged = (u.s > 0 ? 1 : 0) + (u.e + 1 < nx ? 1 : 0);
+    const size_t nb[4] = {j > 0 ? u.row - 1 : rows, j + 1 < ny_ ? u.row + 1 : rows,
+                          k > 0 ? u.row - ny_ : rows, k + 1 < nz_ ? u.row + ny_ : rows};
+    for (size_t q : nb) {
+      if (q == rows) continue;
+      for (size_t w = u.s / 64; w <= u.e / 64; ++w) merged += popcount64(Mg[q * W + w] & word_mask(w, u.s, u.e));
+    }
+    R.merged_edges += merged;
+    int32_t* lab = &label_[size_t(u.row) * nx];
+    const int32_t base = int32_t(rid[n]) * 2;
+    for (uint32_t i = u.s; i <= u.e; ++i) lab[i] = base + int32_t(rho[n] ^ ((pp[i / 64] >> (i % 64)) & 1));
   }
 }
 
@@ -438,7 +558,7 @@ std::string Transcoder::run(ToIscReport* rep) {
   flood();
   if (conflicts)
     return "the crossings of the mesh bound no inside/outside field of the grid: " + std::to_string(conflicts) +
-           " grid edges conflict (first near grid point " + conflict_at_ +
+           (conflicts == 1 ? " grid edge conflicts" : " grid edges conflict") + " with the others (first near grid point " + conflict_at_ +
            "), so the mesh is not a complete marching-cubes surface of this grid";
 
   // Orientation votes of the strict crossings.
