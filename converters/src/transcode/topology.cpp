@@ -8,7 +8,6 @@
 // are grouped into connected pieces by the triangles; the sorted groups
 // (centre vertices left out, they only connect) are hashed.
 #include <algorithm>
-#include <numeric>
 
 #include "transcode/transcode.h"
 
@@ -51,16 +50,13 @@ CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vecto
     r.p[2] = int64_t(row / uint32_t(ny));
     return r;
   };
-  auto contains = [](const int64_t* c, const Ident& x) {
-    for (int b = 0; b < 3; ++b) {
-      int64_t d = x.p[b] - c[b];
-      if (x.kind == 2 || (x.kind == 0 && b == x.axis)) {
-        if (d != 0) return false;
-      } else if (d != 0 && d != 1) {
-        return false;
-      }
-    }
-    return true;
+  // The cells whose closure holds identity x span [lo, hi] on axis b: only
+  // cell p_b on an axis where x is fixed (a centre, or an edge's own axis),
+  // else p_b - 1 and p_b.
+  auto narrow = [](const Ident& x, int b, int64_t* lo, int64_t* hi) {
+    const bool fixed = x.kind == 2 || (x.kind == 0 && b == x.axis);
+    *lo = std::max(*lo, x.p[b] - (fixed ? 0 : 1));
+    *hi = std::min(*hi, x.p[b]);
   };
   auto cell_index = [&](const int64_t* c) { return uint64_t(c[0] + nx * (c[1] + ny * c[2])); };
 
@@ -79,19 +75,19 @@ CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vecto
     if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;  // degenerate once merged
     Ident x[3] = {decode(v[0]), decode(v[1]), decode(v[2])};
     Pending pd{uint32_t(t), {}, 0};
-    // Candidates from the first identity: cells c = p - d, d in {0,1} on its free axes.
+    // Candidates: the cells c = p - d of the first identity, d in {0,1}^3 in
+    // this order, whose closure holds all three (per axis, a range of cells).
+    int64_t lo[3] = {0, 0, 0}, hi[3] = {cx - 1, cy - 1, cz - 1};
+    for (int b = 0; b < 3; ++b)
+      for (int k = 0; k < 3; ++k) narrow(x[k], b, &lo[b], &hi[b]);
     for (int d = 0; d < 8; ++d) {
       int64_t c[3];
       bool ok = true;
-      for (int b = 0; b < 3; ++b) {
-        int db = (d >> b) & 1;
-        bool fixed = x[0].kind == 2 || (x[0].kind == 0 && b == x[0].axis);
-        if (fixed && db) { ok = false; break; }
-        c[b] = x[0].p[b] - db;
+      for (int b = 0; b < 3 && ok; ++b) {
+        c[b] = x[0].p[b] - ((d >> b) & 1);
+        ok = c[b] >= lo[b] && c[b] <= hi[b];
       }
-      if (!ok || c[0] < 0 || c[1] < 0 || c[2] < 0 || c[0] >= cx || c[1] >= cy || c[2] >= cz) continue;
-      if (!contains(c, x[0]) || !contains(c, x[1]) || !contains(c, x[2])) continue;
-      pd.cand[pd.n++] = cell_index(c);
+      if (ok) pd.cand[pd.n++] = cell_index(c);
     }
     if (pd.n == 0) {
       ++out.unplaced_triangles;
@@ -101,7 +97,8 @@ CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vecto
       pending.push_back(pd);
     }
   }
-  std::sort(placed.begin(), placed.end());
+  // Usually already in order: marching-cubes writers emit cell by cell.
+  if (!std::is_sorted(placed.begin(), placed.end())) std::sort(placed.begin(), placed.end());
   if (!pending.empty()) {
     // A side (pair of identities) of a triangle already placed in `cell`.
     auto shares = [&](uint64_t cell, uint32_t tri) {
@@ -132,48 +129,57 @@ CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vecto
   }
 
   // Per cell: union-find over its identities; groups in canonical order (by
-  // their smallest identity), each sorted, hashed with separators.
-  std::vector<uint64_t> local;
-  std::vector<int> parent;
-  std::vector<std::pair<uint64_t, uint64_t>> keyed;  // (smallest identity of the group, identity)
-  std::vector<uint64_t> group_min;
+  // their smallest identity), each sorted, hashed with separators. The
+  // identities are sorted and the root of a group is its smallest member, so
+  // walking the roots in order and each group's members in order gives that
+  // canonical order without a sort. Centre vertices (top bit set) sort last
+  // and are left out of the hash; a group of centres only has none.
+  constexpr size_t kSmall = 64;  // a marching-cubes cell has at most 12 crossings and a few triangles
+  uint64_t small_ids[kSmall];
+  uint32_t small_root[kSmall];
+  std::vector<uint64_t> big_ids;
+  std::vector<uint32_t> big_root;
   for (size_t s = 0; s < placed.size();) {
     size_t e = s;
     while (e < placed.size() && placed[e].first == placed[s].first) ++e;
-    local.clear();
+    const size_t n_all = 3 * (e - s);
+    uint64_t* local = small_ids;
+    uint32_t* root = small_root;
+    if (n_all > kSmall) {
+      big_ids.resize(n_all);
+      big_root.resize(n_all);
+      local = big_ids.data();
+      root = big_root.data();
+    }
+    size_t L = 0;
     for (size_t n = s; n < e; ++n)
-      for (int k = 0; k < 3; ++k) local.push_back(ids[3 * size_t(placed[n].second) + k]);
-    std::sort(local.begin(), local.end());
-    local.erase(std::unique(local.begin(), local.end()), local.end());
-    parent.resize(local.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](int a) {
-      while (parent[a] != a) a = parent[a] = parent[parent[a]];
+      for (int k = 0; k < 3; ++k) local[L++] = ids[3 * size_t(placed[n].second) + k];
+    std::sort(local, local + L);
+    L = size_t(std::unique(local, local + L) - local);
+    for (size_t n = 0; n < L; ++n) root[n] = uint32_t(n);
+    const auto find = [root](uint32_t a) {
+      while (root[a] != a) a = root[a] = root[root[a]];
       return a;
     };
-    auto at = [&](uint64_t id) { return int(std::lower_bound(local.begin(), local.end(), id) - local.begin()); };
+    const auto at = [local, L](uint64_t id) { return uint32_t(std::lower_bound(local, local + L, id) - local); };
     for (size_t n = s; n < e; ++n) {
-      int a = find(at(ids[3 * size_t(placed[n].second)]));
+      const uint64_t* tri = &ids[3 * size_t(placed[n].second)];
+      uint32_t a = find(at(tri[0]));
       for (int k = 1; k < 3; ++k) {
-        int b = find(at(ids[3 * size_t(placed[n].second) + k]));
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the smallest member
+        const uint32_t b = find(at(tri[k]));
+        if (a != b) root[std::max(a, b)] = std::min(a, b);  // the root is the smallest member
         a = std::min(a, b);
       }
     }
-    // Smallest non-centre member of each group (centre vertices, with the top bit, sort last).
-    group_min.assign(local.size(), ~uint64_t(0));
-    for (size_t n = 0; n < local.size(); ++n) {
-      uint64_t& g = group_min[size_t(find(int(n)))];
-      if (!(local[n] >> 63)) g = std::min(g, local[n]);
-    }
-    keyed.clear();
-    for (size_t n = 0; n < local.size(); ++n)
-      if (!(local[n] >> 63)) keyed.push_back({group_min[size_t(find(int(n)))], local[n]});
-    std::sort(keyed.begin(), keyed.end());
+    for (size_t n = 0; n < L; ++n) root[n] = find(uint32_t(n));
     uint64_t h = mix(placed[s].first);
-    for (size_t n = 0; n < keyed.size(); ++n) {
-      if (n > 0 && keyed[n].first != keyed[n - 1].first) h = mix(h ^ 0xD1B54A32D192ED03ull);  // group separator
-      h = mix(h ^ keyed[n].second);
+    bool first_group = true;
+    for (size_t r = 0; r < L; ++r) {
+      if (root[r] != r || (local[r] >> 63)) continue;  // not a root, or a group of centres only
+      if (!first_group) h = mix(h ^ 0xD1B54A32D192ED03ull);  // group separator
+      first_group = false;
+      for (size_t n = r; n < L; ++n)
+        if (root[n] == r && !(local[n] >> 63)) h = mix(h ^ local[n]);
     }
     out.cells.push_back({placed[s].first, h});
     s = e;
