@@ -31,7 +31,7 @@ std::string fmt(double v) {
   return b;
 }
 
-std::string vertex_text(const std::vector<double>& xyz, size_t v) {
+std::string vertex_text(const Big<double>& xyz, size_t v) {
   return "vertex " + std::to_string(v) + " (" + fmt(xyz[3 * v]) + ", " + fmt(xyz[3 * v + 1]) + ", " +
          fmt(xyz[3 * v + 2]) + ")";
 }
@@ -45,12 +45,12 @@ double ulp32(double x) {
 // The first vertex at the same position as each vertex (the same three
 // binary64 bit patterns), by open addressing in a table of at least twice as
 // many slots as vertices.
-std::vector<uint32_t> weld_groups(const std::vector<double>& xyz) {
+Big<uint32_t> weld_groups(const Big<double>& xyz) {
   const size_t V = xyz.size() / 3;
   size_t cap = 16;
   while (cap < 2 * V) cap <<= 1;
-  std::vector<uint32_t> slot(cap, 0);  // vertex + 1, 0 = empty
-  std::vector<uint32_t> group(V);
+  Big<uint32_t> slot(cap, 0);  // vertex + 1, 0 = empty
+  Big<uint32_t> group(V);
   for (size_t v = 0; v < V; ++v) {
     const double* x = &xyz[3 * v];
     uint64_t h = 0;
@@ -85,7 +85,7 @@ GridFit fail(GridFit g, std::string why) {
 
 }  // namespace
 
-GridFit fit_grid(const std::vector<double>& xyz, const std::vector<uint32_t>& triangles, const GridHint& hint,
+GridFit fit_grid(const Big<double>& xyz, const std::vector<uint32_t>& triangles, const GridHint& hint,
                  bool extend) {
   GridFit g;
   const size_t V = xyz.size() / 3, T = triangles.size() / 3;
@@ -151,8 +151,8 @@ GridFit fit_grid(const std::vector<double>& xyz, const std::vector<uint32_t>& tr
   }
 
   // Residuals: a vertex on a grid edge has at least two coordinates on grid lines.
-  std::vector<double> idx(3 * V), res(3 * V);
-  std::vector<uint8_t> off(V, 0);  // coordinates off the grid lines (line tolerance)
+  Big<double> idx(3 * V), res(3 * V);
+  Big<uint8_t> off(V, 0);  // coordinates off the grid lines (line tolerance)
   double noise = 0;
   for (size_t v = 0; v < V; ++v) {
     double sr[3];
@@ -207,9 +207,9 @@ GridFit fit_grid(const std::vector<double>& xyz, const std::vector<uint32_t>& tr
   // the edge wherever the grid has two. A vertex whose star fits in one cell
   // closure is therefore that cell's extra vertex, unless its edge is one of
   // the four corner edges of the box, which have only the one cell.
-  std::vector<double> smin(idx), smax(idx);
+  Big<double> smin(idx), smax(idx);
   {
-    const std::vector<uint32_t> group = weld_groups(xyz);
+    const Big<uint32_t> group = weld_groups(xyz);
     // The star's box grows by each triangle's box (in lattice indices).
     for (size_t t = 0; t < T; ++t) {
       const uint32_t* tv = &triangles[3 * t];

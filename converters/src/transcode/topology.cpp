@@ -29,7 +29,7 @@ uint64_t mix(uint64_t x) {  // splitmix64 finalizer
 
 }  // namespace
 
-CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vector<uint64_t>& ids) {
+CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const Big<uint64_t>& ids) {
   const int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const int64_t cx = nx - 1, cy = ny - 1, cz = nz - 1;
   auto decode = [&](uint64_t id) {
@@ -62,7 +62,7 @@ CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vecto
 
   CellTopology out;
   const size_t T = ids.size() / 3;
-  std::vector<std::pair<uint64_t, uint32_t>> placed;  // (cell, triangle)
+  Big<std::pair<uint64_t, uint32_t>> placed;  // (cell, triangle)
   placed.reserve(T);
   struct Pending {
     uint32_t tri;

@@ -84,7 +84,7 @@ struct Region {
 
 class Transcoder {
  public:
-  Transcoder(const std::vector<double>& xyz, const std::vector<uint32_t>& tris, const GridFit& fit, int tbits)
+  Transcoder(const Big<double>& xyz, const std::vector<uint32_t>& tris, const GridFit& fit, int tbits)
       : xyz_(xyz), tris_(tris), fit_(fit), m_(tbits) {
     nx_ = fit.dims[0], ny_ = fit.dims[1], nz_ = fit.dims[2];
     N_ = size_t(nx_) * ny_ * nz_;
@@ -141,21 +141,21 @@ class Transcoder {
   void flood();
   size_t evaluate(const uint32_t* lo, const uint32_t* hi);
   void build_code_list(CodeList* list, bool* origin_inside);
-  std::vector<uint64_t> decoded_ids(const CodeList& list, const Mesh& mesh, const uint32_t* lo) const;
+  Big<uint64_t> decoded_ids(const CodeList& list, const Mesh& mesh, const uint32_t* lo) const;
 
-  const std::vector<double>& xyz_;
+  const Big<double>& xyz_;
   const std::vector<uint32_t>& tris_;
   const GridFit& fit_;
   int m_;
   uint32_t nx_, ny_, nz_;
   size_t N_;
-  std::vector<uint8_t> flags_;
-  std::vector<int32_t> label_;
+  Big<uint8_t> flags_;
+  Big<int32_t> label_;
   std::vector<Region> regions_;
-  std::vector<EdgeRec> edges_;    // strict crossings, by key p*3 + a (edge())
-  std::vector<PointRec> points_;  // grid-point vertices, by p (point())
-  std::vector<uint32_t> erank_, prank_;  // per 8 grid points: records before them
-  std::vector<double> vnormal_;                    // per input vertex, world
+  Big<EdgeRec> edges_;    // strict crossings, by key p*3 + a (edge())
+  Big<PointRec> points_;  // grid-point vertices, by p (point())
+  Big<uint32_t> erank_, prank_;  // per 8 grid points: records before them
+  Big<double> vnormal_;                    // per input vertex, world
   CellTopology input_topology_;
   uint8_t M_ = 1;
   std::string conflict_at_;
@@ -180,7 +180,7 @@ std::string Transcoder::collect() {
       for (int r = 0; r < 3; ++r) vnormal_[3 * size_t(tris_[3 * t + k]) + r] += n[r];
   }
   flags_.assign(N_ + 8, 0);  // + 8: rank_before reads whole groups of 8
-  std::vector<uint64_t> ids(V);
+  Big<uint64_t> ids(V);
   for (size_t v = 0; v < V; ++v) {
     const VertexClass& c = fit_.vertices[v];
     for (int a = 0; a < 3; ++a) {
@@ -240,7 +240,7 @@ std::string Transcoder::collect() {
     if ((flags_[p] & kMergedFlag) || (flags_[p + step(a)] & kMergedFlag))
       return "vertex " + std::to_string(e.first) + " lies strictly inside a grid edge that ends at another vertex";
   }
-  std::vector<uint64_t> tri_ids(tris_.size());
+  Big<uint64_t> tri_ids(tris_.size());
   for (size_t n = 0; n < tris_.size(); ++n) tri_ids[n] = ids[tris_[n]];
   input_topology_ = cell_topology(fit_.dims, tri_ids);
   if (input_topology_.unplaced_triangles > T / 100)
@@ -285,7 +285,7 @@ void Transcoder::flood() {
   const uint64_t last = nx % 64 ? (uint64_t(1) << (nx % 64)) - 1 : ~uint64_t(0);
   // Per row: its strict crossings along x, y and z, its grid-point vertices,
   // and PP, the parity of the x-crossings before each point.
-  std::vector<uint64_t> X(rows * W, 0), Y(rows * W, 0), Z(rows * W, 0), Mg(rows * W, 0), PP(rows * W, 0);
+  Big<uint64_t> X(rows * W, 0), Y(rows * W, 0), Z(rows * W, 0), Mg(rows * W, 0), PP(rows * W, 0);
   for (size_t r = 0; r < rows; ++r) {
     const uint8_t* f = &flags_[r * nx];
     for (uint32_t i = 0; i < nx; ++i) {
@@ -304,8 +304,8 @@ void Transcoder::flood() {
     uint32_t row;
     uint32_t s, e;  // inclusive
   };
-  std::vector<Run> runs;
-  std::vector<uint32_t> row_first(rows + 1);
+  Big<Run> runs;
+  Big<uint32_t> row_first(rows + 1);
   for (size_t r = 0; r < rows; ++r) {
     row_first[r] = uint32_t(runs.size());
     const uint64_t* m = &Mg[r * W];
@@ -328,8 +328,8 @@ void Transcoder::flood() {
     const uint64_t up = (b % 64 == 63) ? ~uint64_t(0) : (uint64_t(1) << (b % 64 + 1)) - 1;
     return up & ~((uint64_t(1) << (a % 64)) - 1);
   };
-  std::vector<uint32_t> parent(runs.size());
-  std::vector<uint8_t> up(runs.size(), 0);  // sign of the run's PP-relative bit against its parent's
+  Big<uint32_t> parent(runs.size());
+  Big<uint8_t> up(runs.size(), 0);  // sign of the run's PP-relative bit against its parent's
   for (size_t n = 0; n < runs.size(); ++n) parent[n] = uint32_t(n);
   const auto find = [&](uint32_t n, uint8_t* parity) {
     uint32_t root = n;
@@ -397,8 +397,8 @@ void Transcoder::flood() {
   }
   // Regions and labels.
   label_.assign(N_, kMergedLabel);
-  std::vector<uint32_t> rid(runs.size());
-  std::vector<uint8_t> rho(runs.size());  // the run's sign bit: point i has rho ^ PP(i)
+  Big<uint32_t> rid(runs.size());
+  Big<uint8_t> rho(runs.size());  // the run's sign bit: point i has rho ^ PP(i)
   for (uint32_t n = 0; n < uint32_t(runs.size()); ++n) {
     const Run& u = runs[n];
     const uint32_t j = uint32_t(u.row % ny_), k = uint32_t(u.row / ny_);
@@ -458,7 +458,7 @@ size_t Transcoder::evaluate(const uint32_t* lo, const uint32_t* hi) {
   Grid g;
   g.dims = {bd[0], bd[1], bd[2]};
   g.voxel_type = VoxelType::F32;
-  std::vector<uint64_t> ids;
+  Big<uint64_t> ids;
   if (!list.points.empty()) {
     const bool oi = sign(index(lo[0], lo[1], lo[2])) != 0;
     PolygonizeResult c = polygonize(g, list, oi, m_, true, 0, "transcode");
@@ -483,8 +483,8 @@ size_t Transcoder::evaluate(const uint32_t* lo, const uint32_t* hi) {
 // grid-point vertex where a crossing sits on a grid point (the decoded mesh
 // has one vertex per crossed edge, §11). `lo` offsets box coordinates into
 // the grid.
-std::vector<uint64_t> Transcoder::decoded_ids(const CodeList& list, const Mesh& mesh, const uint32_t* lo) const {
-  std::vector<uint64_t> vid;
+Big<uint64_t> Transcoder::decoded_ids(const CodeList& list, const Mesh& mesh, const uint32_t* lo) const {
+  Big<uint64_t> vid;
   vid.reserve(mesh.vertex_count());
   for (size_t n = 0; n < list.points.size(); ++n) {
     const auto& b = list.points[n];
@@ -496,20 +496,20 @@ std::vector<uint64_t> Transcoder::decoded_ids(const CodeList& list, const Mesh& 
       else vid.push_back(id_point(p + step(a)));
     }
   }
-  std::vector<uint64_t> ids(mesh.triangles.size());
+  Big<uint64_t> ids(mesh.triangles.size());
   for (size_t n = 0; n < ids.size(); ++n) ids[n] = vid[mesh.triangles[n]];
   return ids;
 }
 
 void Transcoder::build_code_list(CodeList* list, bool* origin_inside) {
-  std::vector<uint8_t> sg(N_);
+  Big<uint8_t> sg(N_);
   for (size_t p = 0; p < N_; ++p) sg[p] = sign(p);
   struct Entry {
     uint64_t key;
     size_t p;
     uint8_t sym;
   };
-  std::vector<Entry> entries;
+  Big<Entry> entries;
   size_t strict_uncrossed = 0, lonely_points = 0;
   for (uint32_t k = 0; k < nz_; ++k)
     for (uint32_t j = 0; j < ny_; ++j)
@@ -708,7 +708,7 @@ std::string Transcoder::run(ToIscReport* rep) {
     // Decode the packed file again and check the orientation against the input.
     decoded = isc::decode(file, 0);
     back = decode_code_list(file.grid, file.surfaces[0], "transcode");
-    std::vector<double> dn(3 * decoded.vertex_count(), 0.0);
+    Big<double> dn(3 * decoded.vertex_count(), 0.0);
     for (size_t t = 0; t < decoded.triangle_count(); ++t) {
       const float* a = &decoded.positions[3 * size_t(decoded.triangles[3 * t])];
       const float* b = &decoded.positions[3 * size_t(decoded.triangles[3 * t + 1])];
@@ -767,7 +767,7 @@ std::string Transcoder::run(ToIscReport* rep) {
   // Topology, cell by cell.
   {
     const uint32_t lo[3] = {0, 0, 0};
-    std::vector<uint64_t> ids = decoded_ids(back, decoded, lo);
+    Big<uint64_t> ids = decoded_ids(back, decoded, lo);
     CellTopology mine = cell_topology(fit_.dims, ids);
     topology_differences = count_cell_differences(input_topology_, mine);
     const size_t cells = input_topology_.cells.size();
@@ -779,8 +779,8 @@ std::string Transcoder::run(ToIscReport* rep) {
   return "";
 }
 
-std::vector<double> world_positions(const Mesh& m) {
-  std::vector<double> xyz(m.positions.size());
+Big<double> world_positions(const Mesh& m) {
+  Big<double> xyz(m.positions.size());
   for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = double(m.positions[i]);
   return xyz;
 }
@@ -799,7 +799,7 @@ std::optional<isc::File> transcode(const ImportedMesh& in, const ToIscOptions& o
   ToIscReport* rep = report ? report : &local;
   rep->method = Method::Transcode;
   rep->input_vertices = in.mesh.vertex_count();
-  const std::vector<double> xyz = world_positions(in.mesh);
+  const Big<double> xyz = world_positions(in.mesh);
   const std::string name = in.source.empty() ? std::string("mesh") : in.source;
 
   std::string why;

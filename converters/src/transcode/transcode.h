@@ -34,8 +34,17 @@
 #include "isc/convert/mesh_import.h"
 #include "isc/convert/mesh_to_isc.h"
 #include "isc/isc.h"
+#include "util/huge_pages.h"
 
 namespace isc::convert::detail {
+
+// The transcoder's large arrays (per grid point, per vertex, per triangle):
+// in 2 MiB pages, as the decoder's (util/huge_pages.h). A fresh 4 KiB page
+// costs a page fault on first touch, and the transcoder touches hundreds of
+// megabytes once each. Their resize(n) leaves trivial elements unset: each
+// is written before it is read.
+template <class T>
+using Big = isc::detail::HugeVector<T>;
 
 // Inputs that ToIscOptions does not (yet) carry.
 struct TranscodeExtras {
@@ -72,14 +81,14 @@ struct GridFit {
   double point_tolerance = 0;  // world units: a crossing this close to a grid point lies on it
   double noise = 0;            // largest distance of an on-line coordinate from its grid line
   std::array<bool, 6> extended{};  // one layer added below (2a) / above (2a+1) the bounding box on axis a
-  std::vector<VertexClass> vertices;  // per input vertex, indices relative to `origin`
+  Big<VertexClass> vertices;  // per input vertex, indices relative to `origin`
   size_t interior_vertices = 0;
 };
 
 // `xyz`: world positions (3 per vertex); `triangles`: 3 indices per triangle.
 // `extend`: add a layer on a side where a grid-point vertex lies on the
 // bounding box (ignored where the hint fixes origin or dims).
-GridFit fit_grid(const std::vector<double>& xyz, const std::vector<uint32_t>& triangles, const GridHint& hint,
+GridFit fit_grid(const Big<double>& xyz, const std::vector<uint32_t>& triangles, const GridHint& hint,
                  bool extend);
 
 // Per-cell topology of a triangle soup whose vertices are given by identity:
@@ -95,10 +104,10 @@ inline uint64_t id_point(uint64_t point) { return (point << 2) | 3u; }
 inline uint64_t id_cell_centre(uint64_t cell) { return (uint64_t(1) << 63) | cell; }
 
 struct CellTopology {
-  std::vector<std::pair<uint64_t, uint64_t>> cells;  // (cell index, partition hash), sorted by cell
+  Big<std::pair<uint64_t, uint64_t>> cells;  // (cell index, partition hash), sorted by cell
   size_t unplaced_triangles = 0;                     // triangles that fit in no single cell
 };
-CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const std::vector<uint64_t>& triangle_ids);
+CellTopology cell_topology(const std::array<uint32_t, 3>& dims, const Big<uint64_t>& triangle_ids);
 // Cells (by index) whose partitions differ, or that hold triangles in only one of the two.
 size_t count_cell_differences(const CellTopology& a, const CellTopology& b, std::vector<uint64_t>* cells = nullptr);
 
