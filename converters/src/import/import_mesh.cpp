@@ -7,6 +7,7 @@
 
 #include "util/path.h"
 #include "import/import_internal.h"
+#include "util/huge_pages.h"
 
 namespace isc::convert {
 namespace detail {
@@ -112,7 +113,10 @@ uint32_t MeshSink::begin_part(const Xform& x, bool flip, uint64_t vertex_count, 
   flip_ = flip != (det < 0);
   base_ = uint32_t(have);
   const size_t need = size_t(3 * (have + vertex_count));
-  if (need > mesh_->positions.capacity()) mesh_->positions.reserve(std::max(need, 2 * mesh_->positions.capacity()));
+  if (need > mesh_->positions.capacity()) {
+    mesh_->positions.reserve(std::max(need, 2 * mesh_->positions.capacity()));
+    isc::detail::advise_huge_pages(mesh_->positions.data(), mesh_->positions.capacity() * sizeof(float));
+  }
   return base_;
 }
 

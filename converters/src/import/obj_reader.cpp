@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "import/import_internal.h"
+#include "util/huge_pages.h"
 #include "util/read_file.h"
 
 namespace isc::convert::detail {
@@ -192,6 +193,7 @@ class ObjParser {
     }
     positions_ = {};
     out.mesh.triangles.reserve(size_t(3 * triangles_));
+    isc::detail::advise_huge_pages(out.mesh.triangles.data(), out.mesh.triangles.capacity() * sizeof(uint32_t));
     for (const Face& f : faces_) sink.polygon(&indices_[f.first], f.count);
     if (out.mesh.triangles.empty()) notices_.add_text("the file has no faces");
     out.notices = notices_.lines();
@@ -202,9 +204,10 @@ class ObjParser {
   size_t size_;
   const std::string& name_;
   uint32_t line_ = 0;
-  std::vector<double> positions_;
-  std::vector<uint32_t> indices_;
-  std::vector<Face> faces_;
+  // In 2 MiB pages (util/huge_pages.h): they grow to tens of megabytes.
+  isc::detail::HugeVector<double> positions_;
+  isc::detail::HugeVector<uint32_t> indices_;
+  isc::detail::HugeVector<Face> faces_;
   uint64_t triangles_ = 0;
   bool forward_ = false;
   Notices notices_;

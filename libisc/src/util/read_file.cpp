@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "isc/error.h"
+#include "util/huge_pages.h"
 
 namespace isc::detail {
 
@@ -20,6 +21,10 @@ std::vector<uint8_t> read_whole_file(const std::string& path) {
   std::vector<uint8_t> out;
   struct stat st;
   if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    // In 2 MiB pages where the kernel takes the hint: a mesh file of tens of
+    // megabytes is otherwise a page fault per 4 KiB on its first touch.
+    out.reserve(size_t(st.st_size));
+    advise_huge_pages(out.data(), out.capacity());
     out.resize(size_t(st.st_size));
     out.resize(std::fread(out.data(), 1, out.size(), f));
   }
