@@ -35,6 +35,7 @@
 #include <cstring>
 
 #include "codec/codelist.h"
+#include "format/container.h"
 #include "util/bits.h"
 #include "transcode/transcode.h"
 
@@ -440,18 +441,30 @@ void Transcoder::flood() {
 // the current signs; polygonized, and compared with the input cell by cell.
 size_t Transcoder::evaluate(const uint32_t* lo, const uint32_t* hi) {
   uint32_t bd[3] = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+  // The box's signs, once each (box indices, x fastest).
+  const size_t bx = bd[0], bxy = size_t(bd[0]) * bd[1];
+  Big<uint8_t> sg(bxy * bd[2]);
+  for (uint32_t k = 0; k < bd[2]; ++k)
+    for (uint32_t j = 0; j < bd[1]; ++j) {
+      const size_t p0 = index(lo[0], lo[1] + j, lo[2] + k);
+      uint8_t* row = &sg[k * bxy + j * bx];
+      for (uint32_t i = 0; i < bd[0]; ++i) row[i] = sign(p0 + i);
+    }
   CodeList list;
-  for (uint32_t k = lo[2]; k <= hi[2]; ++k)
-    for (uint32_t j = lo[1]; j <= hi[1]; ++j)
-      for (uint32_t i = lo[0]; i <= hi[0]; ++i) {
-        size_t p = index(i, j, k);
-        uint8_t s = sign(p), sym = 0;
-        uint32_t c[3] = {i, j, k};
+  const size_t bstep[3] = {1, bx, bxy};
+  for (uint32_t k = 0; k < bd[2]; ++k)
+    for (uint32_t j = 0; j < bd[1]; ++j)
+      for (uint32_t i = 0; i < bd[0]; ++i) {
+        const size_t b = k * bxy + j * bx + i;
+        const uint8_t here = sg[b];
+        uint8_t sym = 0;
+        const uint32_t c[3] = {i, j, k};
         for (int a = 0; a < 3; ++a)
-          if (c[a] < hi[a] && sign(p + step(a)) != s) sym |= uint8_t(1u << a);
+          if (c[a] + 1 < bd[a] && sg[b + bstep[a]] != here) sym |= uint8_t(1u << a);
         if (!sym) continue;
-        list.points.push_back({i - lo[0], j - lo[1], k - lo[2]});
+        list.points.push_back({i, j, k});
         list.symbols.push_back(sym);
+        const size_t p = index(lo[0] + i, lo[1] + j, lo[2] + k);
         for (int a = 0; a < 3; ++a)
           if (sym & (1u << a)) list.tcodes.push_back(qcode(p, a));
       }
@@ -460,9 +473,9 @@ size_t Transcoder::evaluate(const uint32_t* lo, const uint32_t* hi) {
   g.voxel_type = VoxelType::F32;
   Big<uint64_t> ids;
   if (!list.points.empty()) {
-    const bool oi = sign(index(lo[0], lo[1], lo[2])) != 0;
-    PolygonizeResult c = polygonize(g, list, oi, m_, true, 0, "transcode");
-    PolygonizeResult r = polygonize(g, list, oi, m_, false, c.triangles, "transcode");
+    // One pass, into room for the most triangles a surface may have (§6: T <= 4E).
+    const bool oi = sg[0] != 0;
+    PolygonizeResult r = polygonize(g, list, oi, m_, false, 4 * uint64_t(list.tcodes.size()), "transcode");
     ids = decoded_ids(list, r.mesh, lo);
   }
   CellTopology mine = cell_topology(fit_.dims, ids);
@@ -705,9 +718,16 @@ std::string Transcoder::run(ToIscReport* rep) {
       throw Error(ErrorCode::TriangleCount, "transcode produced more triangles than §6 allows");
     s.triangle_count = uint32_t(pr.triangles);
     file.surfaces.assign(1, std::move(s));
-    // Decode the packed file again and check the orientation against the input.
-    decoded = isc::decode(file, 0);
-    back = decode_code_list(file.grid, file.surfaces[0], "transcode");
+    // Decode the packed file again (as isc::decode does, decoding the code
+    // list once) and check the orientation against the input.
+    isc::check_surface_header(file, 0);
+    const Surface& packed = file.surfaces[0];
+    back = decode_code_list(file.grid, packed, "transcode");
+    PolygonizeResult dr = polygonize(file.grid, back, packed.origin_inside, m_, false, packed.triangle_count, "transcode");
+    if (dr.triangles != packed.triangle_count)
+      throw Error(ErrorCode::TriangleCount, "transcode: the packed surface decodes to " + std::to_string(dr.triangles) +
+                                                " triangles, not " + std::to_string(packed.triangle_count) + " (§11)");
+    decoded = std::move(dr.mesh);
     Big<double> dn(3 * decoded.vertex_count(), 0.0);
     for (size_t t = 0; t < decoded.triangle_count(); ++t) {
       const float* a = &decoded.positions[3 * size_t(decoded.triangles[3 * t])];
