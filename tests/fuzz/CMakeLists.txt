@@ -7,11 +7,12 @@
 # -DISC_FUZZ=ON (Clang) each is also linked with -fsanitize=fuzzer into
 # bin/fuzz_<name>, a libFuzzer binary.
 # codec2 builds its .isc input from grid dims, counts and three raw streams
-# (§6.4); nifti_pair and detached write a header and its data file (.hdr/.img,
+# (§6.4); transcode a small volume (its decoded mesh re-coded exactly) or an
+# OBJ mesh (fuzz_transcode.cpp); nifti_pair and detached write a header and its data file (.hdr/.img,
 # NRRD "data file:", MetaImage ElementDataFile).
 set(ISC_FUZZ_TARGETS isc nifti nrrd metaimage vti raw roundtrip codec2 nifti_pair detached)
 if(TARGET isc_convert)
-  list(APPEND ISC_FUZZ_TARGETS gltf obj vrml dicom)
+  list(APPEND ISC_FUZZ_TARGETS gltf obj vrml dicom transcode)
 endif()
 
 add_library(isc_fuzz_util STATIC fuzz_util.cpp)
@@ -19,7 +20,7 @@ target_link_libraries(isc_fuzz_util PUBLIC isc PRIVATE isc_warnings)
 
 foreach(name ${ISC_FUZZ_TARGETS})
   set(libs isc isc_fuzz_util ZLIB::ZLIB isc_warnings)
-  if(name STREQUAL "gltf" OR name STREQUAL "obj" OR name STREQUAL "vrml" OR name STREQUAL "dicom")
+  if(name STREQUAL "gltf" OR name STREQUAL "obj" OR name STREQUAL "vrml" OR name STREQUAL "dicom" OR name STREQUAL "transcode")
     list(APPEND libs isc_convert)
   endif()
   add_executable(replay_${name} fuzz_${name}.cpp replay_main.cpp)

@@ -516,6 +516,50 @@ put("detached", "mhd_space_in_name", detached_input(mhd("MET_UCHAR", "input raw"
 # Two files of a series written by pydicom (tests/converters/make_dicom_series.py),
 # in the TwoFiles layout of fuzz_dicom.cpp; skipped when /usr/bin/python3 has no
 # pydicom. Fixed UIDs: the same bytes on every run.
+
+# ------------------------------------------------------------------ transcode
+# Mode 0 (byte 0 even): a small u8 volume whose decoded mesh the transcoder
+# must re-code exactly: dims - 2, m - 1, the isovalue as a voxel index (u16)
+# and an offset / 32, then the voxels (fuzz_transcode.cpp: m = byte % 15 + 1).
+def transcode_volume(dims, m, field, iso_target):
+    nx, ny, nz = dims
+    vox = bytes(max(0, min(255, int(round(field(x, y, z))))) for z in range(nz) for y in range(ny) for x in range(nx))
+    index = min(range(len(vox)), key=lambda i: abs(vox[i] - iso_target))
+    offset = 16  # isovalue = that voxel's value + 0.5: no voxel equals it
+    head = bytes([0, nx - 2, ny - 2, nz - 2, (m - 1) % 15, index & 0xFF, index >> 8, offset & 0xFF])
+    return head + vox
+
+
+put("transcode", "sphere_7_m4", transcode_volume((7, 7, 7), 4,
+    lambda x, y, z: 220 - 45 * ((x - 3) ** 2 + (y - 3) ** 2 + (z - 3) ** 2) ** 0.5, 110))
+put("transcode", "two_blobs_9x6x5_m8", transcode_volume((9, 6, 5), 8,
+    lambda x, y, z: 255 * max(2.7 ** -(((x - 2) ** 2 + (y - 2) ** 2 + (z - 2) ** 2) / 3),
+                              2.7 ** -(((x - 6) ** 2 + (y - 3) ** 2 + (z - 2) ** 2) / 3)), 120))
+put("transcode", "noise_6_m3", bytes([0, 4, 4, 4, 2, 0, 0, 16]) + ramp(216, 1))
+put("transcode", "slab_12x3x4_m15", transcode_volume((12, 3, 4), 15, lambda x, y, z: 20 * x + 7 * y - 5 * z, 100))
+
+# Mode 1 (byte 0 odd): OBJ text. A marching-cubes octahedron around one inside
+# grid point, and two small meshes of real volumes by VTK and scikit-image.
+put("transcode", "octahedron.obj", b"\x01" + b"""v 1.5 1 1
+v 0.5 1 1
+v 1 1.5 1
+v 1 0.5 1
+v 1 1 1.5
+v 1 1 0.5
+f 1 3 5
+f 3 2 5
+f 2 4 5
+f 4 1 5
+f 3 1 6
+f 2 3 6
+f 4 2 6
+f 1 4 6
+""")
+FIXTURES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "converters", "mc_fixtures")
+for fixture in ("fuel_ski_iso150_nodegen.obj", "fuel_cf_iso150.obj"):
+    with open(os.path.join(FIXTURES, fixture), "rb") as f:
+        put("transcode", fixture, b"\x01" + f.read())
+
 def dicom_seeds():
     import shutil
     import subprocess
