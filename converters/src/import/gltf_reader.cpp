@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "import/import_internal.h"
+#include "util/huge_pages.h"
 #include "util/read_file.h"
 
 namespace isc::convert::detail {
@@ -230,7 +231,7 @@ class GltfReader {
 
   // An accessor read into doubles, `ncomp` per element.
   struct Values {
-    std::vector<double> v;
+    isc::detail::HugeVector<double> v;  // in 2 MiB pages (util/huge_pages.h): tens of megabytes
     size_t count = 0;
   };
 
@@ -434,7 +435,7 @@ class GltfReader {
 
     const Values v = read_accessor(pos->second, 3, false, kMaxImportVertices, where + " POSITION");
     const uint64_t nv = v.count;
-    std::vector<uint32_t> idx;
+    isc::detail::HugeVector<uint32_t> idx;
     if (p.indices >= 0) {
       const Values iv = read_accessor(p.indices, 1, true, 3 * kMaxImportTriangles, where + " indices");
       idx.resize(iv.count);
@@ -465,6 +466,7 @@ class GltfReader {
     }
 
     sink_->begin_part(x, false, nv, where);
+    sink_->reserve_triangles(tris);
     for (size_t i = 0; i < v.count; ++i) sink_->vertex(v.v[3 * i], v.v[3 * i + 1], v.v[3 * i + 2], where);
     size_t degenerate = 0;
     auto tri = [&](uint32_t a, uint32_t b, uint32_t c) {

@@ -87,6 +87,8 @@ class MeshSink {
   // file of millions of vertices builds no label unless one is wrong).
   void vertex(double x, double y, double z, const std::string& where);
   void vertex(double x, double y, double z, uint64_t number);
+  // Room for `more` triangles (a hint; the budget is checked per triangle).
+  void reserve_triangles(uint64_t more);
   // Triangle of part-local indices (already checked against the part's count).
   void triangle(uint32_t a, uint32_t b, uint32_t c);
   // Polygon as a fan around its first vertex (convex polygons); at least 3.

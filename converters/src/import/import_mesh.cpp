@@ -150,6 +150,13 @@ void MeshSink::vertex(double x, double y, double z, uint64_t number) {
   add_vertex(x, y, z, [number] { return "vertex " + std::to_string(number); });
 }
 
+void MeshSink::reserve_triangles(uint64_t more) {
+  const uint64_t want = mesh_->triangles.size() + 3 * std::min<uint64_t>(more, kMaxImportTriangles);
+  if (want <= mesh_->triangles.capacity()) return;
+  mesh_->triangles.reserve(size_t(std::max<uint64_t>(want, 2 * mesh_->triangles.capacity())));
+  isc::detail::advise_huge_pages(mesh_->triangles.data(), mesh_->triangles.capacity() * sizeof(uint32_t));
+}
+
 void MeshSink::check_triangle_budget(uint64_t more) {
   if (mesh_->triangle_count() + more > kMaxImportTriangles) {
     throw Error(kMeshDataError, source_ + ": more than " + std::to_string(kMaxImportTriangles) +
