@@ -33,6 +33,7 @@
 #include <unordered_map>
 
 #include "import/import_internal.h"
+#include "util/huge_pages.h"
 #include "util/read_file.h"
 
 namespace isc::convert::detail {
@@ -139,8 +140,9 @@ using NodePtr = std::shared_ptr<VNode>;
 struct Field {
   std::string name;
   uint32_t line = 0;
-  std::vector<double> numbers;
-  std::vector<std::pair<size_t, uint32_t>> number_lines;  // (first number index, its line) at each line change
+  // In 2 MiB pages (util/huge_pages.h): a mesh's point and coordIndex lists run to tens of megabytes.
+  isc::detail::HugeVector<double> numbers;
+  isc::detail::HugeVector<std::pair<size_t, uint32_t>> number_lines;  // (first number index, its line) at each line change
   std::vector<std::string> words;                         // TRUE/FALSE, strings, other scalar words
   std::vector<NodePtr> nodes;                             // null entries for NULL
   bool bad_number = false;                                // a number-like token that does not parse
@@ -470,7 +472,7 @@ class VrmlParser {
     }
     for (double v : f->numbers)
       if (!std::isfinite(v)) fail(f->line, n.type + "." + name + " is not finite");
-    return f->numbers;
+    return std::vector<double>(f->numbers.begin(), f->numbers.end());
   }
 
   bool boolean(const VNode& n, const char* name, bool def) {
@@ -580,7 +582,7 @@ class VrmlParser {
       fail(idxf->line, "IndexedFaceSet.coordIndex must be a list of integers");
     }
     const bool ccw = boolean(ifs, "ccw", true);
-    const std::vector<double>& ci = idxf->numbers;
+    const auto& ci = idxf->numbers;
 
     for (size_t i = 0; i < ci.size(); ++i) {
       const double v = ci[i];
@@ -608,6 +610,7 @@ class VrmlParser {
       placed.push_back({x, sink_->begin_part(x, !ccw, np, at)});
       for (size_t p = 0; p < np; ++p) sink_->vertex(pts.numbers[3 * p], pts.numbers[3 * p + 1], pts.numbers[3 * p + 2], at);
     }
+    sink_->reserve_triangles(ci.size() / 2);  // a hint: a triangle takes 4 entries, a quad's two 5
     std::vector<uint32_t> poly;
     auto flush = [&](size_t i) {
       if (poly.empty()) return;
