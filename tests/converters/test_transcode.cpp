@@ -501,9 +501,7 @@ void expect_roundtrip(const isc::Volume& vol, double iso, int m) {
   in.source = "decoded";
   ToIscOptions opt;
   opt.tbits = m;
-  opt.grid.origin = std::array<double, 3>{vol.affine.m[0][3], vol.affine.m[1][3], vol.affine.m[2][3]};
-  opt.grid.spacing = std::array<double, 3>{vol.affine.m[0][0], vol.affine.m[1][1], vol.affine.m[2][2]};
-  opt.grid.dims = vol.dims;
+  opt.grid = isc::convert::detail::grid_hint_of(vol);
   ToIscReport rep;
   std::optional<isc::File> f = transcode(in, opt, &rep);
   ASSERT_TRUE(f.has_value()) << rep.why;
@@ -561,9 +559,7 @@ TEST(Transcode, ReversedOrientationFlipsTheInside) {
   in.mesh = isc::decode(ref, 0);
   for (size_t t = 0; t < in.mesh.triangle_count(); ++t) std::swap(in.mesh.triangles[3 * t + 1], in.mesh.triangles[3 * t + 2]);
   ToIscOptions opt;
-  opt.grid.origin = std::array<double, 3>{vol.affine.m[0][3], vol.affine.m[1][3], vol.affine.m[2][3]};
-  opt.grid.spacing = std::array<double, 3>{vol.affine.m[0][0], vol.affine.m[1][1], vol.affine.m[2][2]};
-  opt.grid.dims = vol.dims;
+  opt.grid = isc::convert::detail::grid_hint_of(vol);
   ToIscReport r;
   std::optional<isc::File> f = transcode(in, opt, &r);
   ASSERT_TRUE(f.has_value()) << r.why;
@@ -711,9 +707,7 @@ TEST(Transcode, RejectsAMissingCrossing) {
     for (int k = 0; k < 3; ++k) in.mesh.triangles.push_back(c[k] - (c[k] > gone ? 1 : 0));
   }
   ToIscOptions opt;  // the volume's grid, so that the named point is in its indices
-  opt.grid.origin = std::array<double, 3>{vol.affine.m[0][3], vol.affine.m[1][3], vol.affine.m[2][3]};
-  opt.grid.spacing = std::array<double, 3>{vol.affine.m[0][0], vol.affine.m[1][1], vol.affine.m[2][2]};
-  opt.grid.dims = vol.dims;
+  opt.grid = isc::convert::detail::grid_hint_of(vol);
   ToIscReport r;
   EXPECT_FALSE(transcode(in, opt, &r).has_value());
   EXPECT_NE(r.why.find("holed.obj: not a grid-edge mesh"), std::string::npos) << r.why;

@@ -63,9 +63,7 @@ void round_trip(const uint8_t* data, size_t size) {
   in.source = "decoded";
   ToIscOptions opt;
   opt.tbits = m;
-  opt.grid.origin = std::array<double, 3>{vol.affine.m[0][3], vol.affine.m[1][3], vol.affine.m[2][3]};
-  opt.grid.spacing = std::array<double, 3>{vol.affine.m[0][0], vol.affine.m[1][1], vol.affine.m[2][2]};
-  opt.grid.dims = vol.dims;
+  opt.grid = isc::convert::detail::grid_hint_of(vol);
   ToIscReport rep;
   std::optional<isc::File> f;
   try {

@@ -192,8 +192,7 @@ class ObjParser {
       sink.vertex(positions_[i], positions_[i + 1], positions_[i + 2], i / 3 + 1);
     }
     positions_ = {};
-    out.mesh.triangles.reserve(size_t(3 * triangles_));
-    isc::detail::advise_huge_pages(out.mesh.triangles.data(), out.mesh.triangles.capacity() * sizeof(uint32_t));
+    sink.reserve_triangles(triangles_);
     for (const Face& f : faces_) sink.polygon(&indices_[f.first], f.count);
     if (out.mesh.triangles.empty()) notices_.add_text("the file has no faces");
     out.notices = notices_.lines();

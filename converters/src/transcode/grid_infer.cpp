@@ -85,6 +85,14 @@ GridFit fail(GridFit g, std::string why) {
 
 }  // namespace
 
+GridHint grid_hint_of(const isc::Volume& v) {
+  GridHint h;
+  h.origin = std::array<double, 3>{v.affine.m[0][3], v.affine.m[1][3], v.affine.m[2][3]};
+  h.spacing = std::array<double, 3>{v.affine.m[0][0], v.affine.m[1][1], v.affine.m[2][2]};
+  h.dims = v.dims;
+  return h;
+}
+
 GridFit fit_grid(const Big<double>& xyz, const std::vector<uint32_t>& triangles, const GridHint& hint,
                  bool extend) {
   GridFit g;

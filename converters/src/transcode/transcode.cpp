@@ -122,7 +122,7 @@ class Transcoder {
   }
   EdgeRec& edge(size_t p, int a) {
     return edges_[erank_[p >> 3] + rank_before(p, 0x0707070707070707ull) +
-                  size_t(__builtin_popcount(flags_[p] & ((1u << a) - 1)))];
+                  size_t(isc::detail::popcount64(flags_[p] & ((1u << a) - 1)))];
   }
   const EdgeRec& edge(size_t p, int a) const { return const_cast<Transcoder*>(this)->edge(p, a); }
   PointRec& point(size_t p) { return points_[prank_[p >> 3] + rank_before(p, 0x0808080808080808ull)]; }
@@ -141,6 +141,7 @@ class Transcoder {
   std::string collect();
   void flood();
   size_t evaluate(const uint32_t* lo, const uint32_t* hi);
+  Big<uint8_t> box_signs(const uint32_t* lo, const uint32_t* hi) const;
   void build_code_list(CodeList* list, bool* origin_inside);
   Big<uint64_t> decoded_ids(const CodeList& list, const Mesh& mesh, const uint32_t* lo) const;
 
@@ -441,15 +442,8 @@ void Transcoder::flood() {
 // the current signs; polygonized, and compared with the input cell by cell.
 size_t Transcoder::evaluate(const uint32_t* lo, const uint32_t* hi) {
   uint32_t bd[3] = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
-  // The box's signs, once each (box indices, x fastest).
   const size_t bx = bd[0], bxy = size_t(bd[0]) * bd[1];
-  Big<uint8_t> sg(bxy * bd[2]);
-  for (uint32_t k = 0; k < bd[2]; ++k)
-    for (uint32_t j = 0; j < bd[1]; ++j) {
-      const size_t p0 = index(lo[0], lo[1] + j, lo[2] + k);
-      uint8_t* row = &sg[k * bxy + j * bx];
-      for (uint32_t i = 0; i < bd[0]; ++i) row[i] = sign(p0 + i);
-    }
+  const Big<uint8_t> sg = box_signs(lo, hi);
   CodeList list;
   const size_t bstep[3] = {1, bx, bxy};
   for (uint32_t k = 0; k < bd[2]; ++k)
@@ -492,6 +486,20 @@ size_t Transcoder::evaluate(const uint32_t* lo, const uint32_t* hi) {
   return count_cell_differences(theirs, mine);
 }
 
+// The signs of the box [lo, hi] (grid points, inclusive), once each, in box
+// indices (x fastest); for the whole grid the box index is the point's.
+Big<uint8_t> Transcoder::box_signs(const uint32_t* lo, const uint32_t* hi) const {
+  const size_t bx = size_t(hi[0] - lo[0]) + 1, by = size_t(hi[1] - lo[1]) + 1, bz = size_t(hi[2] - lo[2]) + 1;
+  Big<uint8_t> sg(bx * by * bz);
+  for (size_t k = 0; k < bz; ++k)
+    for (size_t j = 0; j < by; ++j) {
+      const size_t p0 = index(lo[0], lo[1] + j, lo[2] + k);
+      uint8_t* row = &sg[(k * by + j) * bx];
+      for (size_t i = 0; i < bx; ++i) row[i] = sign(p0 + i);
+    }
+  return sg;
+}
+
 // Identity of each decoded vertex (see transcode.h): the crossed edge, or the
 // grid-point vertex where a crossing sits on a grid point (the decoded mesh
 // has one vertex per crossed edge, §11). `lo` offsets box coordinates into
@@ -515,8 +523,8 @@ Big<uint64_t> Transcoder::decoded_ids(const CodeList& list, const Mesh& mesh, co
 }
 
 void Transcoder::build_code_list(CodeList* list, bool* origin_inside) {
-  Big<uint8_t> sg(N_);
-  for (size_t p = 0; p < N_; ++p) sg[p] = sign(p);
+  const uint32_t glo[3] = {0, 0, 0}, ghi[3] = {nx_ - 1, ny_ - 1, nz_ - 1};
+  const Big<uint8_t> sg = box_signs(glo, ghi);
   struct Entry {
     uint64_t key;
     size_t p;

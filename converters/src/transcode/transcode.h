@@ -85,6 +85,10 @@ struct GridFit {
   size_t interior_vertices = 0;
 };
 
+// The grid of an axis-aligned volume as a hint (origin, spacing, dims), to
+// re-code a mesh made from that volume on exactly its grid.
+GridHint grid_hint_of(const isc::Volume& volume);
+
 // `xyz`: world positions (3 per vertex); `triangles`: 3 indices per triangle.
 // `extend`: add a layer on a side where a grid-point vertex lies on the
 // bounding box (ignored where the hint fixes origin or dims).
