@@ -1389,6 +1389,313 @@ TEST_F(VolumeReaders, VtiErrors) {
                       ErrorCode::VolumeHeader, "xml2.vti", "'byte_order'");
 }
 
+// ================================================================ MRC2014 / CCP4
+
+// A map header and its data; the fields are those of MRC2014 (word n at byte 4 (n - 1)).
+struct Mrc {
+  int32_t n[3] = {4, 3, 2}, mode = 2, start[3] = {0, 0, 0}, m[3] = {4, 3, 2};
+  float cella[3] = {6, 4.5f, 5}, cellb[3] = {90, 90, 90};
+  int32_t mapcrs[3] = {1, 2, 3}, nsymbt = 0;
+  float origin[3] = {0, 0, 0};
+  uint8_t machst[4] = {0x44, 0x44, 0, 0};
+  std::string map = "MAP ";
+  std::vector<std::string> labels = {"test map"};
+  int32_t imod_stamp = 0, imod_flags = 0;
+  bool big = false;
+
+  Bytes header() const {
+    Bytes b(1024, 0);
+    for (int a = 0; a < 3; ++a) {
+      put<int32_t>(b, size_t(4 * a), n[a], big);
+      put<int32_t>(b, size_t(16 + 4 * a), start[a], big);
+      put<int32_t>(b, size_t(28 + 4 * a), m[a], big);
+      put<float>(b, size_t(40 + 4 * a), cella[a], big);
+      put<float>(b, size_t(52 + 4 * a), cellb[a], big);
+      put<int32_t>(b, size_t(64 + 4 * a), mapcrs[a], big);
+      put<float>(b, size_t(196 + 4 * a), origin[a], big);
+    }
+    put<int32_t>(b, 12, mode, big);
+    put<int32_t>(b, 92, nsymbt, big);
+    put<int32_t>(b, 152, imod_stamp, big);
+    put<int32_t>(b, 156, imod_flags, big);
+    std::memcpy(b.data() + 208, map.data(), std::min<size_t>(4, map.size()));
+    std::memcpy(b.data() + 212, machst, 4);
+    put<int32_t>(b, 220, int32_t(labels.size()), big);
+    for (size_t l = 0; l < labels.size() && l < 10; ++l) std::memcpy(b.data() + 224 + 80 * l, labels[l].data(), labels[l].size());
+    return b;
+  }
+  // Header, NSYMBT bytes of extended header (a pattern) and the voxels.
+  Bytes file(const Bytes& voxels) const {
+    Bytes b = header();
+    for (int32_t i = 0; i < nsymbt; ++i) b.push_back(uint8_t(i * 7 + 1));
+    b.insert(b.end(), voxels.begin(), voxels.end());
+    return b;
+  }
+  static Mrc big_endian() {
+    Mrc r;
+    r.big = true;
+    r.machst[0] = r.machst[1] = 0x11;
+    return r;
+  }
+};
+
+TEST_F(VolumeReaders, MrcAllModesBothByteOrders) {
+  const std::pair<int32_t, VoxelType> modes[] = {
+      {0, VoxelType::I8}, {1, VoxelType::I16}, {2, VoxelType::F32}, {6, VoxelType::U16}};
+  for (bool big : {false, true}) {
+    for (const auto& [mode, type] : modes) {
+      SCOPED_TRACE("mode " + std::to_string(mode) + (big ? " big-endian" : " little-endian"));
+      Mrc h = big ? Mrc::big_endian() : Mrc();
+      h.mode = mode;
+      h.labels = {"  first label ", "", "second"};
+      const Volume v = isc::read_volume(write("m.mrc", h.file(pattern_bytes(type, 24, big))));
+      EXPECT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+      expect_pattern(v, type, 24);
+      EXPECT_EQ(v.format, "mrc");
+      EXPECT_EQ(v.units, "angstrom");
+      EXPECT_EQ(v.description, "first label; second");
+      // Voxel size CELLA / M along X, Y, Z: 1.5, 1.5, 2.5.
+      const double want[3][4] = {{1.5, 0, 0, 0}, {0, 1.5, 0, 0}, {0, 0, 2.5, 0}};
+      expect_affine(v.affine, want, 0);
+    }
+  }
+}
+
+TEST_F(VolumeReaders, MrcFloat16IsWidenedExactly) {
+  // binary16: 0, 1, -2, 0.5, 65504 (largest), 2^-24 (least subnormal), 2^-14
+  // (least normal), 3 * 2^-24, +inf, -0, 1 + 2^-10, -65504.
+  const uint16_t halves[12] = {0x0000, 0x3C00, 0xC000, 0x3800, 0x7BFF, 0x0001,
+                               0x0400, 0x0003, 0x7C00, 0x8000, 0x3C01, 0xFBFF};
+  const double want[12] = {0, 1, -2, 0.5, 65504, std::ldexp(1.0, -24), std::ldexp(1.0, -14), 3 * std::ldexp(1.0, -24),
+                           std::numeric_limits<double>::infinity(), 0, 1 + std::ldexp(1.0, -10), -65504};
+  for (bool big : {false, true}) {
+    Mrc h = big ? Mrc::big_endian() : Mrc();
+    h.mode = 12;
+    h.n[0] = 3, h.n[1] = 2, h.n[2] = 2;
+    Bytes data;
+    for (uint16_t x : halves) {
+      const size_t at = data.size();
+      data.resize(at + 2);
+      put<uint16_t>(data, at, x, big);
+    }
+    const Volume v = isc::read_volume(write("half.mrc", h.file(data)));
+    ASSERT_EQ(v.type, VoxelType::F32);
+    for (size_t i = 0; i < 12; ++i) EXPECT_EQ(v.value(i), want[i]) << "voxel " << i;
+    EXPECT_TRUE(std::signbit(v.value(9)));
+  }
+  // A NaN stays a NaN.
+  Mrc h;
+  h.mode = 12;
+  h.n[0] = 1, h.n[1] = 1, h.n[2] = 2;
+  Bytes data(4, 0);
+  put<uint16_t>(data, 0, 0x7E00, false);
+  put<uint16_t>(data, 2, 0x3C00, false);
+  const Volume v = isc::read_volume(write("nan.mrc", h.file(data)));
+  EXPECT_TRUE(std::isnan(v.value(0)));
+  EXPECT_EQ(v.value(1), 1.0);
+}
+
+TEST_F(VolumeReaders, MrcImodBytesAreUnsignedUnlessFlagged) {
+  Mrc h;
+  h.mode = 0;
+  const Bytes data = pattern_bytes(VoxelType::U8, 24, false);  // values up to 250
+  h.imod_stamp = 1146047817;
+  h.imod_flags = 0;  // IMOD, bit 0 clear: unsigned
+  expect_pattern(isc::read_volume(write("imod.mrc", h.file(data))), VoxelType::U8, 24);
+  h.imod_flags = 1;  // IMOD, bit 0 set: signed
+  const Volume s = isc::read_volume(write("imod_signed.mrc", h.file(data)));
+  EXPECT_EQ(s.type, VoxelType::I8);
+  h.imod_stamp = 0;  // not IMOD: MRC2014's signed bytes
+  EXPECT_EQ(isc::read_volume(write("plain.mrc", h.file(data))).type, VoxelType::I8);
+}
+
+TEST_F(VolumeReaders, MrcGeometry) {
+  const Bytes data = pattern_bytes(VoxelType::F32, 24, false);
+  {
+    // Columns along Z, rows along X, sections along Y; starts in grid
+    // intervals along those axes. M is per X, Y, Z.
+    Mrc h;
+    h.mapcrs[0] = 3, h.mapcrs[1] = 1, h.mapcrs[2] = 2;
+    h.m[0] = 6, h.m[1] = 4, h.m[2] = 10;      // X, Y, Z intervals
+    h.cella[0] = 3, h.cella[1] = 2, h.cella[2] = 5;  // voxel 0.5, 0.5, 0.5
+    h.start[0] = 2, h.start[1] = -3, h.start[2] = 7;  // first column (Z), row (X), section (Y)
+    const Volume v = isc::read_volume(write("perm.ccp4", h.file(data)));
+    const double want[3][4] = {{0, 0.5, 0, -1.5}, {0, 0, 0.5, 3.5}, {0.5, 0, 0, 1.0}};
+    expect_affine(v.affine, want, 1e-12);
+    EXPECT_DOUBLE_EQ(v.affine.determinant(), 0.125);  // an even permutation of the axes: right-handed
+  }
+  {
+    // ORIGIN, when set, places the first voxel and the starts are not used.
+    Mrc h;
+    h.start[0] = 100;
+    h.origin[0] = -10, h.origin[1] = 20.5f, h.origin[2] = 3;
+    const Volume v = isc::read_volume(write("origin.mrc", h.file(data)));
+    const double want[3][4] = {{1.5, 0, 0, -10}, {0, 1.5, 0, 20.5}, {0, 0, 2.5, 3}};
+    expect_affine(v.affine, want, 0);
+  }
+  {
+    // A skewed cell: the affine's axes have the cell's lengths / M and angles.
+    Mrc h;
+    h.cella[0] = 8, h.cella[1] = 6, h.cella[2] = 4;
+    h.cellb[0] = 75, h.cellb[1] = 100, h.cellb[2] = 115;
+    h.start[0] = 1, h.start[1] = 2, h.start[2] = 3;
+    const Volume v = isc::read_volume(write("skew.map", h.file(data)));
+    double col[3][3];
+    for (int t = 0; t < 3; ++t)
+      for (int r = 0; r < 3; ++r) col[t][r] = v.affine.m[r][t];
+    const auto dot = [&](int a, int b) { return col[a][0] * col[b][0] + col[a][1] * col[b][1] + col[a][2] * col[b][2]; };
+    const double len[3] = {std::sqrt(dot(0, 0)), std::sqrt(dot(1, 1)), std::sqrt(dot(2, 2))};
+    EXPECT_NEAR(len[0], 8.0 / 4, 1e-12);
+    EXPECT_NEAR(len[1], 6.0 / 3, 1e-12);
+    EXPECT_NEAR(len[2], 4.0 / 2, 1e-12);
+    const double deg = 180 / std::acos(-1.0);
+    EXPECT_NEAR(std::acos(dot(1, 2) / (len[1] * len[2])) * deg, 75, 1e-9);   // alpha: b, c
+    EXPECT_NEAR(std::acos(dot(0, 2) / (len[0] * len[2])) * deg, 100, 1e-9);  // beta: a, c
+    EXPECT_NEAR(std::acos(dot(0, 1) / (len[0] * len[1])) * deg, 115, 1e-9);  // gamma: a, b
+    EXPECT_EQ(col[0][1], 0.0);  // a along x, b in the xy plane
+    EXPECT_EQ(col[0][2], 0.0);
+    EXPECT_EQ(col[1][2], 0.0);
+    // The first voxel: start (1, 2, 3) grid intervals = 1 a + 2 b + 3 c in voxel steps.
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(v.affine.m[r][3], col[0][r] + 2 * col[1][r] + 3 * col[2][r], 1e-12);
+  }
+  {
+    // Unset fields: MAPC, MAPR, MAPS all 0 (X, Y, Z), CELLB all 0 (90
+    // degrees), M of 0 (the map's own size), CELLA of 0 (one unit per grid
+    // interval, no units).
+    Mrc h;
+    h.mapcrs[0] = h.mapcrs[1] = h.mapcrs[2] = 0;
+    h.cellb[0] = h.cellb[1] = h.cellb[2] = 0;
+    h.m[1] = 0;
+    h.cella[1] = 9;
+    Volume v = isc::read_volume(write("unset.mrc", h.file(data)));
+    const double want[3][4] = {{1.5, 0, 0, 0}, {0, 3, 0, 0}, {0, 0, 2.5, 0}};
+    expect_affine(v.affine, want, 0);
+    EXPECT_EQ(v.units, "angstrom");
+    h.cella[2] = 0;
+    h.start[0] = -2;
+    v = isc::read_volume(write("nocell.mrc", h.file(data)));
+    const double unit[3][4] = {{1, 0, 0, -2}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+    expect_affine(v.affine, unit, 0);
+    EXPECT_EQ(v.units, "");
+  }
+}
+
+TEST_F(VolumeReaders, MrcByteOrderWithoutAUsableStamp) {
+  // Big-endian data with no stamp, or with a little-endian stamp: MODE and
+  // the sizes fit only big-endian.
+  for (uint8_t stamp : {uint8_t(0), uint8_t(0x44)}) {
+    Mrc h = Mrc::big_endian();
+    h.machst[0] = h.machst[1] = stamp;
+    h.mode = 1;
+    expect_pattern(isc::read_volume(write("be.mrc", h.file(pattern_bytes(VoxelType::I16, 24, true)))), VoxelType::I16, 24);
+  }
+  // Little-endian data with a big-endian stamp.
+  Mrc h;
+  h.machst[0] = h.machst[1] = 0x11;
+  h.mode = 6;
+  expect_pattern(isc::read_volume(write("le.mrc", h.file(pattern_bytes(VoxelType::U16, 24, false)))), VoxelType::U16, 24);
+}
+
+TEST_F(VolumeReaders, MrcExtendedHeaderGzipAndDispatch) {
+  Mrc h;
+  h.nsymbt = 160;
+  const Bytes file = h.file(pattern_bytes(VoxelType::F32, 24, false));
+  expect_pattern(isc::read_volume(write("ext.mrc", file)), VoxelType::F32, 24);
+  expect_pattern(isc::read_volume(write("ext.map.gz", gzip(file))), VoxelType::F32, 24);
+  for (const char* name : {"a.mrcs", "a.ccp4", "a.rec", "A.MRC", "a.ccp4.gz"}) {
+    SCOPED_TRACE(name);
+    const std::string n = name;
+    const Volume v = isc::read_volume(write(n, n.size() > 3 && n.substr(n.size() - 3) == ".gz" ? gzip(file) : file));
+    EXPECT_EQ(v.format, "mrc");
+  }
+  // Another extension: recognised by "MAP " at byte 208.
+  EXPECT_EQ(isc::read_volume(write("density.bin", file)).format, "mrc");
+}
+
+TEST_F(VolumeReaders, MrcErrors) {
+  const Mrc good;
+  const Bytes data = pattern_bytes(VoxelType::F32, 24, false);
+  EXPECT_VOLUME_ERROR(write("short.mrc", Bytes(1000, 0)), ErrorCode::VolumeFormat, "short.mrc", "1000 bytes",
+                      "1024-byte");
+  {
+    Mrc h = good;
+    h.n[1] = 0;
+    EXPECT_VOLUME_ERROR(write("ny.mrc", h.file({})), ErrorCode::VolumeHeader, "ny.mrc", "NY (byte 4) = 0",
+                        "not positive in either byte order");
+    h.map = "XXXX";
+    EXPECT_VOLUME_ERROR(write("nomap.mrc", h.file({})), ErrorCode::VolumeHeader, "nomap.mrc", "no 'MAP ' at byte 208");
+    h = good;
+    h.n[0] = 40000;
+    EXPECT_VOLUME_ERROR(write("big.mrc", h.file({})), ErrorCode::VolumeHeader, "big.mrc", "NX, NY, NZ");
+  }
+  {
+    Mrc h = good;
+    h.mode = 3;
+    EXPECT_VOLUME_ERROR(write("cplx.mrc", h.file(data)), ErrorCode::VolumeHeader, "cplx.mrc", "MODE (byte 12) = 3",
+                        "complex");
+    h.mode = 4;
+    EXPECT_VOLUME_ERROR(write("cplx4.mrc", h.file(data)), ErrorCode::VolumeHeader, "cplx4.mrc", "complex");
+    h.mode = 101;
+    EXPECT_VOLUME_ERROR(write("4bit.mrc", h.file(data)), ErrorCode::VolumeHeader, "4bit.mrc", "4-bit");
+    h.mode = 7;
+    EXPECT_VOLUME_ERROR(write("mode7.mrc", h.file(data)), ErrorCode::VolumeHeader, "mode7.mrc", "MODE (byte 12) = 7",
+                        "not an MRC2014 mode");
+  }
+  {
+    Mrc h = good;
+    h.mapcrs[1] = 1;
+    EXPECT_VOLUME_ERROR(write("mapr.mrc", h.file(data)), ErrorCode::VolumeHeader, "mapr.mrc", "MAPR (byte 68) = 1",
+                        "permutation");
+    h.mapcrs[1] = 2, h.mapcrs[2] = 4;
+    EXPECT_VOLUME_ERROR(write("maps.mrc", h.file(data)), ErrorCode::VolumeHeader, "maps.mrc", "MAPS (byte 72) = 4");
+  }
+  {
+    Mrc h = good;
+    h.cella[1] = -1;
+    EXPECT_VOLUME_ERROR(write("cella.mrc", h.file(data)), ErrorCode::VolumeHeader, "cella.mrc", "CELLA.Y (byte 44)");
+    h.cella[1] = std::numeric_limits<float>::infinity();
+    EXPECT_VOLUME_ERROR(write("cellinf.mrc", h.file(data)), ErrorCode::VolumeHeader, "cellinf.mrc", "CELLA.Y");
+    h = good;
+    h.cellb[0] = 0;
+    EXPECT_VOLUME_ERROR(write("alpha.mrc", h.file(data)), ErrorCode::VolumeHeader, "alpha.mrc", "CELLB.alpha (byte 52)",
+                        "(0, 180)");
+    h.cellb[0] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_VOLUME_ERROR(write("alphanan.mrc", h.file(data)), ErrorCode::VolumeHeader, "alphanan.mrc", "CELLB.alpha",
+                        "not finite");
+    h.cellb[0] = h.cellb[1] = h.cellb[2] = 120;  // flat: zero volume
+    EXPECT_VOLUME_ERROR(write("flat.mrc", h.file(data)), ErrorCode::VolumeHeader, "flat.mrc", "CELLB",
+                        "positive volume");
+  }
+  {
+    Mrc h = good;
+    h.origin[2] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_VOLUME_ERROR(write("orig.mrc", h.file(data)), ErrorCode::VolumeHeader, "orig.mrc", "ORIGIN.Z (byte 204)");
+  }
+  {
+    Mrc h = good;
+    h.nsymbt = -4;
+    EXPECT_VOLUME_ERROR(write("nsym.mrc", h.header()), ErrorCode::VolumeHeader, "nsym.mrc", "NSYMBT (byte 92) = -4");
+    h.nsymbt = 0;
+    Bytes cut = h.file(data);
+    cut.resize(cut.size() - 1);
+    EXPECT_VOLUME_ERROR(write("cut.mrc", cut), ErrorCode::VolumeData, "cut.mrc", "truncated", "1119 bytes",
+                        "96 bytes of voxel data");
+    h.nsymbt = 100000;  // the extended header runs past the end
+    EXPECT_VOLUME_ERROR(write("ext.mrc", h.header()), ErrorCode::VolumeData, "ext.mrc", "NSYMBT = 100000");
+  }
+  {
+    Bytes full = good.file(data);
+    Bytes gz = gzip(Bytes(full.begin(), full.end() - 8));
+    EXPECT_VOLUME_ERROR(write("cut.mrc.gz", gz), ErrorCode::VolumeData, "cut.mrc.gz", "gzip data is truncated");
+    EXPECT_VOLUME_ERROR(write("head.mrc.gz", gzip(Bytes(full.begin(), full.begin() + 600))), ErrorCode::VolumeHeader,
+                        "head.mrc.gz", "inside the 1024-byte MRC header");
+    Mrc h = good;
+    h.n[0] = h.n[1] = h.n[2] = 2000;  // 32 GB declared in a few bytes of gzip
+    EXPECT_VOLUME_ERROR(write("bomb.mrc.gz", gzip(h.header())), ErrorCode::VolumeData, "bomb.mrc.gz",
+                        "more than");
+  }
+}
+
 // ================================================================ raw + dispatch
 
 TEST_F(VolumeReaders, Raw) {

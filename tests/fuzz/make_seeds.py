@@ -128,6 +128,42 @@ put("vti", "appended_base64.vti", vti('<DataArray type="Float64" Name="v" format
                                       '  <AppendedData encoding="base64">\n   _%s\n  </AppendedData>\n'
                                       % base64.b64encode(struct.pack("<I", len(raw)) + raw).decode()))
 
+# ------------------------------------------------------------------ MRC2014 / CCP4
+
+
+def mrc(n, mode, data, big=False, start=(0, 0, 0), m=None, cella=(6.0, 4.5, 5.0), cellb=(90.0, 90.0, 90.0),
+        mapcrs=(1, 2, 3), origin=(0.0, 0.0, 0.0), ext=b"", imod=None, labels=(b"seed map",)):
+    e = ">" if big else "<"
+    h = bytearray(1024)
+    struct.pack_into(e + "3i", h, 0, *n)
+    struct.pack_into(e + "i", h, 12, mode)
+    struct.pack_into(e + "3i", h, 16, *start)
+    struct.pack_into(e + "3i", h, 28, *(m or n))
+    struct.pack_into(e + "3f", h, 40, *cella)
+    struct.pack_into(e + "3f", h, 52, *cellb)
+    struct.pack_into(e + "3i", h, 64, *mapcrs)
+    struct.pack_into(e + "i", h, 92, len(ext))
+    if imod is not None:
+        struct.pack_into(e + "2i", h, 152, 1146047817, imod)
+    struct.pack_into(e + "3f", h, 196, *origin)
+    h[208:212] = b"MAP "
+    h[212:216] = bytes([0x11, 0x11, 0, 0]) if big else bytes([0x44, 0x44, 0, 0])
+    struct.pack_into(e + "i", h, 220, len(labels))
+    for i, l in enumerate(labels):
+        h[224 + 80 * i:224 + 80 * i + len(l)] = l
+    return bytes(h) + ext + data
+
+
+n = 4 * 3 * 2
+put("mrc", "f32.mrc", mrc((4, 3, 2), 2, struct.pack("<24f", *[i * 0.25 - 2 for i in range(n)])))
+put("mrc", "i16_big_origin.mrc", mrc((4, 3, 2), 1, struct.pack(">24h", *[i * 300 - 3000 for i in range(n)]), big=True,
+                                     origin=(1.5, -2.0, 3.0)))
+put("mrc", "i8_imod_unsigned.mrc", mrc((4, 3, 2), 0, ramp(n, 1), imod=0))
+put("mrc", "f16.mrc", mrc((4, 3, 2), 12, struct.pack("<24e", *[i * 0.5 - 4 for i in range(n)])))
+put("mrc", "u16_permuted_skewed_ext.ccp4", mrc((4, 3, 2), 6, ramp(n, 2), start=(-1, 2, 5), m=(3, 2, 4),
+                                                cellb=(80.0, 100.0, 110.0), mapcrs=(3, 1, 2), ext=bytes(range(64))))
+put("mrc", "f32.mrc.gz", gzip.compress(mrc((4, 3, 2), 2, struct.pack("<24f", *range(n))), mtime=0))
+
 # ------------------------------------------------------------------ raw
 put("raw", "64", ramp(64, 1))
 put("raw", "200", ramp(200, 1))

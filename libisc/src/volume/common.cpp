@@ -168,14 +168,15 @@ void Volume::value_range(double* lo, double* hi) const {
 namespace {
 
 // Guesses the format of a file whose extension is not recognised.
-enum class Sniffed { Unknown, Nifti, Nrrd, MetaImage, Vti };
+enum class Sniffed { Unknown, Nifti, Nrrd, MetaImage, Vti, Mrc };
 
 Sniffed sniff(const std::string& path) {
   InputFile f(path);
   const std::vector<uint8_t> head = f.read_prefix(0, 4096);
   const std::string s(head.begin(), head.end());
   if (s.compare(0, 7, "NRRD000") == 0) return Sniffed::Nrrd;
-  if (head.size() >= 2 && head[0] == 0x1f && head[1] == 0x8b) return Sniffed::Nifti;  // only gzip reader
+  if (head.size() >= 2 && head[0] == 0x1f && head[1] == 0x8b) return Sniffed::Nifti;  // the first gzip reader
+  if (head.size() >= 1024 && s.compare(208, 4, "MAP ") == 0) return Sniffed::Mrc;      // MRC2014 / CCP4
   if (head.size() >= 348) {
     int32_t sz;
     std::memcpy(&sz, head.data(), 4);
@@ -197,16 +198,21 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
   if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) return read_nrrd(path);
   if (ends_with(path, ".mhd") || ends_with(path, ".mha")) return read_metaimage(path);
   if (ends_with(path, ".vti")) return read_vti(path);
+  for (const char* ext : {".mrc", ".mrcs", ".map", ".ccp4", ".rec"}) {
+    if (ends_with(to_lower(path), ext) || ends_with(to_lower(path), std::string(ext) + ".gz")) return read_mrc(path);
+  }
   switch (sniff(path)) {
     case Sniffed::Nifti: return read_nifti(path);
     case Sniffed::Nrrd: return read_nrrd(path);
     case Sniffed::MetaImage: return read_metaimage(path);
     case Sniffed::Vti: return read_vti(path);
+    case Sniffed::Mrc: return read_mrc(path);
     case Sniffed::Unknown: break;
   }
   fail(ErrorCode::VolumeFormat, path,
        "unknown volume format: the extension is none of .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mhd, .mha, "
-       ".vti and the contents match none of them (use a raw layout to read raw voxels)");
+       ".vti, .mrc, .mrcs, .map, .ccp4, .rec (each MRC one also .gz) and the contents match none of them (use a "
+       "raw layout to read raw voxels)");
 }
 
 }  // namespace isc
