@@ -185,6 +185,40 @@ TEST_F(Limits, NiftiGzipDeclaringWhatTheDataCouldHold) {
   expect_volume_bounded(write("short.nii.gz", gz), "gzip");
 }
 
+// An MRC2014 header (1024 bytes, little-endian) with the given sizes and mode
+// and `nsymbt` bytes of extended header declared.
+Bytes mrc_header(int32_t nx, int32_t ny, int32_t nz, int32_t mode, int32_t nsymbt = 0) {
+  Bytes h(1024, 0);
+  const int32_t w[] = {nx, ny, nz, mode};
+  for (int i = 0; i < 4; ++i) isc::detail::put_u32(h, size_t(4 * i), uint32_t(w[i]));
+  const float cella[3] = {10, 10, 10}, cellb[3] = {90, 90, 90};
+  std::memcpy(&h[40], cella, sizeof cella);
+  std::memcpy(&h[52], cellb, sizeof cellb);
+  for (int i = 0; i < 3; ++i) isc::detail::put_u32(h, size_t(64 + 4 * i), uint32_t(i + 1));
+  isc::detail::put_u32(h, 92, uint32_t(nsymbt));
+  std::memcpy(&h[208], "MAP ", 4);
+  h[212] = h[213] = 0x44;
+  return h;
+}
+
+TEST_F(Limits, MrcDeclaringSixtyFourGiB) {
+  // 32767 x 32767 x 16 float32 (the reader's voxel limit), no data.
+  expect_volume_bounded(write("huge.mrc", mrc_header(32767, 32767, 16, 2)), "truncated");
+}
+
+TEST_F(Limits, MrcFloat16DeclaringHuge) {
+  // binary16 needs a second buffer: neither may be allocated for data that is not there.
+  expect_volume_bounded(write("huge_half.mrc", mrc_header(32767, 32767, 16, 12)), "truncated");
+}
+
+TEST_F(Limits, MrcExtendedHeaderPastTheEnd) {
+  expect_volume_bounded(write("ext.mrc", mrc_header(4, 4, 4, 2, 0x7FFFFFFF)), "NSYMBT");
+}
+
+TEST_F(Limits, MrcGzipDeclaringHuge) {
+  expect_volume_bounded(write("huge.mrc.gz", gzip_bytes(mrc_header(32767, 32767, 16, 2))), "gzip");
+}
+
 TEST_F(Limits, NrrdDeclaringHugeRaw) {
   expect_volume_bounded(
       write("huge.nrrd", std::string("NRRD0004\ntype: double\ndimension: 3\nsizes: 32768 32768 16\nencoding: raw\nendian: little\n\n") +
