@@ -48,9 +48,11 @@ int run_import_tool(int argc, char** argv, const ImportToolSpec& spec);
 ToolSpec isc2gltf_spec();
 ToolSpec isc2obj_spec();
 ToolSpec isc2vrml_spec();
+ToolSpec isc2stl_spec();
 ImportToolSpec obj2isc_spec();
 ImportToolSpec gltf2isc_spec();
 ImportToolSpec vrml2isc_spec();
+ImportToolSpec stl2isc_spec();
 
 // `isc convert IN OUT [options]`: argv[0] is "convert". .isc input -> the
 // exporter of OUT's extension; mesh input -> the importer of IN's extension.

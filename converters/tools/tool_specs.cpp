@@ -1,4 +1,4 @@
-// The six named converter commands and `isc convert`, which picks one of them
+// The named converter commands and `isc convert`, which picks one of them
 // by the file extensions: one table, so the named commands and `isc convert`
 // cannot drift apart.
 #include <cstdio>
@@ -23,6 +23,10 @@ ToolSpec isc2vrml_spec() {
   return {"isc2vrml", "isc2vrml: write the isosurfaces of an .isc file as VRML97", {ExportFormat::Vrml},
           "Output .wrl", /*embed_option=*/false, /*opacity_option=*/true, /*up_option=*/false};
 }
+ToolSpec isc2stl_spec() {
+  return {"isc2stl", "isc2stl: write the isosurfaces of an .isc file as binary STL (3D printing)", {ExportFormat::Stl},
+          "Output .stl", /*embed_option=*/false, /*opacity_option=*/false, /*up_option=*/false};
+}
 ImportToolSpec obj2isc_spec() {
   return {"obj2isc", "obj2isc: convert a Wavefront OBJ mesh into an .isc file", {".obj"}, "Input .obj file"};
 }
@@ -34,6 +38,10 @@ ImportToolSpec vrml2isc_spec() {
   return {"vrml2isc", "vrml2isc: convert the IndexedFaceSets of a VRML97 world into an .isc file", {".wrl", ".vrml"},
           "Input .wrl or .vrml file"};
 }
+ImportToolSpec stl2isc_spec() {
+  return {"stl2isc", "stl2isc: convert an STL mesh (binary or ASCII) into an .isc file", {".stl"},
+          "Input .stl file"};
+}
 
 int run_convert(int argc, char** argv) {
   // IN and OUT are the first two arguments with a mesh or .isc extension, so
@@ -42,7 +50,8 @@ int run_convert(int argc, char** argv) {
   std::vector<std::string> pos;
   for (int i = 1; i < argc; ++i) {
     const std::string e = ext(argv[i]);
-    const bool file = e == ".isc" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".wrl" || e == ".vrml";
+    const bool file =
+        e == ".isc" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".wrl" || e == ".vrml" || e == ".stl";
     if (argv[i][0] != '-' && file) pos.push_back(argv[i]);
   }
   if (pos.size() >= 2) {
@@ -51,17 +60,19 @@ int run_convert(int argc, char** argv) {
       if (out == ".glb" || out == ".gltf") return run_export_tool(argc, argv, isc2gltf_spec());
       if (out == ".obj") return run_export_tool(argc, argv, isc2obj_spec());
       if (out == ".wrl") return run_export_tool(argc, argv, isc2vrml_spec());
+      if (out == ".stl") return run_export_tool(argc, argv, isc2stl_spec());
     } else if (out == ".isc") {
       if (in == ".obj") return run_import_tool(argc, argv, obj2isc_spec());
       if (in == ".gltf" || in == ".glb") return run_import_tool(argc, argv, gltf2isc_spec());
       if (in == ".wrl" || in == ".vrml") return run_import_tool(argc, argv, vrml2isc_spec());
+      if (in == ".stl") return run_import_tool(argc, argv, stl2isc_spec());
     }
   }
   std::fprintf(stderr,
-               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj or .wrl/.vrml\n"
-               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl [--normals] [--scale S] [--surface N] [--opacity A]\n"
+               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj, .wrl/.vrml or .stl\n"
+               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl|.stl [--normals] [--scale S] [--surface N] [--opacity A]\n"
                "      [--z-up] [--force]\n"
-               "  isc convert IN.obj|.gltf|.glb|.wrl OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
+               "  isc convert IN.obj|.gltf|.glb|.wrl|.stl OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
                "      [--force]\n");
   return kExitUsage;
 }

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 #ifdef ISC_HAVE_CONVERT
   app.add_subcommand("convert",
-                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl, or .obj/.gltf/.glb/.wrl -> .isc "
+                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl/.stl, or .obj/.gltf/.glb/.wrl/.stl -> .isc "
                      "(see 'isc convert --help')")
       ->allow_extras();
 #endif
@@ -101,7 +101,13 @@ int main(int argc, char** argv) {
   DecodeArgs dec;
   CLI::App* decode = app.add_subcommand("decode", "Decode the surfaces of an .isc file into a mesh file");
   decode->add_option("input", dec.input, "Input .isc file")->required();
+#ifdef ISC_HAVE_CONVERT
+  decode->add_option("-o,--output", dec.output,
+                     "Output mesh: .obj, .ply, .off, .glb, .gltf, .wrl or .stl (one object per surface; STL: one after "
+                     "the other)")
+#else
   decode->add_option("-o,--output", dec.output, "Output mesh: .obj, .ply or .off (one object per surface)")
+#endif
       ->required();
   decode->add_option("--surface", dec.surface, "Decode only surface N (0-based, as listed by isc info)")
       ->check(CLI::NonNegativeNumber)

@@ -20,7 +20,7 @@ target_compile_definitions(isc_convert_tests PRIVATE
   ISC_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
   ISC_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 # Some tests run the converter tools from ISC_BIN_DIR.
-foreach(tool IN ITEMS isc2gltf isc2obj isc2vrml isc_cli obj2isc gltf2isc vrml2isc)
+foreach(tool IN ITEMS isc2gltf isc2obj isc2vrml isc2stl isc_cli obj2isc gltf2isc vrml2isc stl2isc)
   if(TARGET ${tool})
     add_dependencies(isc_convert_tests ${tool})
   endif()

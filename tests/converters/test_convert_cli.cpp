@@ -46,7 +46,15 @@ TEST(ConvertCli, ChoosesByExtensionAndRoundTripsThroughObj) {
   EXPECT_EQ(a.triangle_count(), b.triangle_count());
   EXPECT_EQ(a.vertex_count(), b.vertex_count());
   EXPECT_EQ(run("convert " + d + "/a.isc " + d + "/a.obj"), 3) << "existing output without --force";
-  EXPECT_EQ(run("convert " + d + "/a.isc " + d + "/a.stl"), 1) << "unsupported extension";
+  EXPECT_EQ(run("convert " + d + "/a.isc " + d + "/a.ply"), 1) << "unsupported extension";
+  // STL both ways; `isc decode -o` writes it too.
+  ASSERT_EQ(run("convert " + d + "/a.isc " + d + "/a.stl"), 0);
+  ASSERT_EQ(run("convert " + d + "/a.stl " + d + "/s.isc"), 0);
+  isc::Mesh s = isc::decode(isc::read_file(d + "/s.isc"), 0);
+  EXPECT_EQ(a.triangle_count(), s.triangle_count());
+  EXPECT_EQ(a.vertex_count(), s.vertex_count());
+  ASSERT_EQ(run("decode " + d + "/a.isc -o " + d + "/d.stl"), 0);
+  EXPECT_TRUE(exists(d + "/d.stl"));
   EXPECT_EQ(run("convert " + d + "/missing.isc " + d + "/m.glb"), 2) << "unreadable input";
   // Options before the files, with values: IN and OUT are found by their extensions.
   EXPECT_EQ(run("convert --opacity 0.3 --scale 0.001 " + d + "/a.isc " + d + "/c.gltf --z-up"), 0);

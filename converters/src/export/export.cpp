@@ -136,6 +136,7 @@ ExportSummary write_prepared(const detail::Prepared& p, ExportFormat format, con
     case ExportFormat::Gltf: detail::write_gltf(p, out_path, false, options, &summary); break;
     case ExportFormat::Obj: detail::write_obj(p, out_path, options, &summary); break;
     case ExportFormat::Vrml: detail::write_vrml(p, out_path, options, &summary); break;
+    case ExportFormat::Stl: detail::write_stl(p, out_path, options, &summary); break;
   }
   return summary;
 }
@@ -153,6 +154,8 @@ bool export_format_from_path(const std::string& path, ExportFormat* format) {
     f = ExportFormat::Obj;
   } else if (ext == ".wrl") {
     f = ExportFormat::Vrml;
+  } else if (ext == ".stl") {
+    f = ExportFormat::Stl;
   } else {
     return false;
   }
@@ -166,11 +169,12 @@ const char* export_format_name(ExportFormat format) {
     case ExportFormat::Gltf: return "gltf";
     case ExportFormat::Obj: return "obj";
     case ExportFormat::Vrml: return "wrl";
+    case ExportFormat::Stl: return "stl";
   }
   return "?";
 }
 
-const char* supported_export_extensions() { return ".glb, .gltf, .obj, .wrl"; }
+const char* supported_export_extensions() { return ".glb, .gltf, .obj, .wrl, .stl"; }
 
 std::vector<std::string> export_output_paths(const std::string& out_path, const ExportOptions& options) {
   std::vector<std::string> paths{out_path};

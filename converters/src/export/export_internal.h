@@ -61,6 +61,7 @@ void write_gltf(const Prepared& p, const std::string& out_path, bool binary, con
 void write_obj(const Prepared& p, const std::string& out_path, const ExportOptions& options, ExportSummary* summary);
 void write_vrml(const Prepared& p, const std::string& out_path, const ExportOptions& options,
                 ExportSummary* summary);
+void write_stl(const Prepared& p, const std::string& out_path, const ExportOptions& options, ExportSummary* summary);
 
 // NAME.bin beside NAME.gltf: the last extension replaced (or ".bin" added).
 std::string gltf_bin_path(const std::string& gltf_path);

@@ -1,4 +1,4 @@
-// Shared pieces of the mesh readers (glTF, OBJ, VRML97): error codes, the
+// Shared pieces of the mesh readers (glTF, OBJ, VRML97, STL): error codes, the
 // transform type, notices and the triangle sink that enforces the limits.
 #ifndef ISC_CONVERT_IMPORT_INTERNAL_H
 #define ISC_CONVERT_IMPORT_INTERNAL_H
@@ -113,10 +113,12 @@ bool parse_int64(const char* begin, const char* end, int64_t* out);
 ImportedMesh read_gltf(const std::string& path);
 ImportedMesh read_obj(const std::string& path);
 ImportedMesh read_vrml(const std::string& path);
+ImportedMesh read_stl(const std::string& path);
 
 // From memory (tests, and the file readers after loading the bytes).
 ImportedMesh read_obj_text(const std::string& text, const std::string& name);
 ImportedMesh read_vrml_text(const std::string& text, const std::string& name);
+ImportedMesh read_stl_bytes(const uint8_t* data, size_t size, const std::string& name);
 
 }  // namespace isc::convert::detail
 

@@ -204,8 +204,9 @@ ImportedMesh import_mesh(const std::string& path) {
   if (ext == ".glb" || ext == ".gltf") return detail::read_gltf(path);  // GLB or JSON: by the magic
   if (ext == ".obj") return detail::read_obj(path);
   if (ext == ".wrl" || ext == ".vrml") return detail::read_vrml(path);
+  if (ext == ".stl") return detail::read_stl(path);
   throw Error(detail::kMeshFormatError,
-              path + ": unknown mesh file extension '" + ext + "'; supported: .glb .gltf .obj .wrl .vrml");
+              path + ": unknown mesh file extension '" + ext + "'; supported: .glb .gltf .obj .wrl .vrml .stl");
 }
 
 }  // namespace isc::convert

@@ -1,4 +1,4 @@
-// libisc converters — writing decoded isosurfaces as glTF 2.0, OBJ or VRML97.
+// libisc converters — writing decoded isosurfaces as glTF 2.0, OBJ, VRML97 or STL.
 //
 // export_file() decodes the surfaces of an .isc file (isc::decode; several
 // surfaces on up to one thread per core, the error being that of the first
@@ -13,6 +13,16 @@
 //          base64 data URI inside the .gltf (one self-contained file).
 //   .obj   Wavefront OBJ, ASCII.
 //   .wrl   VRML97 (ISO/IEC 14772-1), UTF-8.
+//   .stl   binary STL (3D printing): an 80-byte header "binary STL, libisc
+//          <version>: <names>" (padded with spaces, cut at 80; never starting
+//          with "solid"), the triangle count (uint32 LE), then per triangle
+//          its unit facet normal by the right-hand rule (computed in binary64
+//          from the float32 corners; 0 0 0 for a triangle of zero area), its
+//          three corners (float32 LE each) and a zero attribute word. STL has
+//          no objects, shared vertices or units: the surfaces follow each other,
+//          and slicers read millimetres (NIfTI and DICOM world coordinates
+//          are; use --scale otherwise). --normals does not apply (facet
+//          normals are always written). At most 2^32 - 1 triangles in all.
 //
 // Content, in every format:
 //   - one object per surface, named "iso_<isovalue>" with the isovalue in %g
@@ -76,14 +86,15 @@
 // (and so is a NAME.bin already renamed into place when the .gltf then fails).
 //
 // Errors (isc::Error):
-//   InvalidArgument  an extension other than the four above (the message
+//   InvalidArgument  an extension other than the five above (the message
 //                    names it and lists the supported ones); scale not finite
 //                    or not > 0; opacity not in (0, 1]; isovalues given
 //                    for another number of meshes; ExportOptions::surface out of range; a mesh
 //                    whose arrays are not multiples of 3 or whose triangles
 //                    name a vertex out of range; a position that is not
 //                    finite after scaling; a .glb whose buffer would pass
-//                    4 GiB (or an embedded .gltf's, 3 GiB).
+//                    4 GiB (or an embedded .gltf's, 3 GiB); more than 2^32 - 1
+//                    triangles for .stl.
 //   OutputExists     the output (or, for .gltf without embed_buffer, NAME.bin)
 //                    exists and ExportOptions::overwrite is false. Checked
 //                    before anything is decoded, and again when committing.
@@ -104,14 +115,14 @@
 
 namespace isc::convert {
 
-enum class ExportFormat { Glb, Gltf, Obj, Vrml };
+enum class ExportFormat { Glb, Gltf, Obj, Vrml, Stl };
 
 // Picks the format from the path's extension (any case); false when it is not
-// one of .glb, .gltf, .obj, .wrl. `format` may be null.
+// one of .glb, .gltf, .obj, .wrl, .stl. `format` may be null.
 bool export_format_from_path(const std::string& path, ExportFormat* format);
-// "glb", "gltf", "obj", "wrl"
+// "glb", "gltf", "obj", "wrl", "stl"
 const char* export_format_name(ExportFormat format);
-// ".glb, .gltf, .obj, .wrl" — for messages.
+// ".glb, .gltf, .obj, .wrl, .stl" — for messages.
 const char* supported_export_extensions();
 
 struct ExportOptions {

@@ -1,4 +1,4 @@
-// Mesh input for the converters: glTF 2.0 / GLB (tinygltf), OBJ, VRML97.
+// Mesh input for the converters: glTF 2.0 / GLB (tinygltf), OBJ, VRML97, STL (binary and ASCII).
 // Readers are safe for untrusted input and throw isc::Error naming the file,
 // the element (node, accessor, line) and the rule.
 #ifndef ISC_CONVERT_MESH_IMPORT_H
@@ -16,11 +16,11 @@ namespace isc::convert {
 struct ImportedMesh {
   Mesh mesh;                        // positions + triangles (indices into positions)
   std::string source;               // file name
-  std::string format;               // "gltf", "obj", "vrml"
+  std::string format;               // "gltf", "obj", "vrml", "stl"
   std::vector<std::string> notices; // e.g. "skipped Viewpoint node at line 12"
 };
 
-ImportedMesh import_mesh(const std::string& path);  // by extension: .glb .gltf .obj .wrl .vrml
+ImportedMesh import_mesh(const std::string& path);  // by extension: .glb .gltf .obj .wrl .vrml .stl
 
 }  // namespace isc::convert
 
