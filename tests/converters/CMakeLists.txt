@@ -96,7 +96,9 @@ isc_reader_checks(fuel ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz 50 8
   "obj|isc2obj|obj"
   "obj_normals_scaled|isc2obj|obj|--normals --scale 0.001"
   "wrl|isc2vrml|wrl"
-  "wrl_normals_scaled|isc2vrml|wrl|--normals --scale 0.001")
+  "wrl_normals_scaled|isc2vrml|wrl|--normals --scale 0.001"
+  "stl|isc2stl|stl"
+  "stl_scaled|isc2stl|stl|--scale 0.001")
 # Three nested surfaces: materials (see-through around the innermost), --z-up.
 isc_reader_checks(fuel_nested ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz "10,50,150" 8
   "glb|isc2gltf|glb"
@@ -113,10 +115,22 @@ isc_reader_checks(ch2 /usr/share/mricron/templates/ch2.nii.gz 30 4
   "gltf_bin|isc2gltf|gltf"
   "gltf_embed_normals|isc2gltf|gltf|--embed --normals"
   "obj_normals|isc2obj|obj|--normals"
-  "wrl|isc2vrml|wrl")
+  "wrl|isc2vrml|wrl"
+  "stl|isc2stl|stl")
 # Skin and white matter in one file (runs where ../shared is absent, as in CI).
 isc_reader_checks(ch2_nested /usr/share/mricron/templates/ch2.nii.gz "30,100" 4
   "glb_z_up|isc2gltf|glb|--z-up")
+
+# STL written by a third-party tool (three.js's STLExporter, binary and ASCII,
+# from isc2stl's file as its STLLoader reads it) must transcode exactly.
+if(TARGET isc2stl AND TARGET stl2isc AND EXISTS ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz)
+  add_test(NAME converters.readers.stl_third_party
+           COMMAND ${ISC_NODE} ${ISC_JS_DIR}/stl_third_party.mjs --isc-cli $<TARGET_FILE:isc_cli>
+                   --isc2stl $<TARGET_FILE:isc2stl> --stl2isc $<TARGET_FILE:stl2isc>
+                   ${ISC_READERS_WORK}/fuel.isc ${ISC_READERS_WORK}/stl_third_party)
+  set_tests_properties(converters.readers.stl_third_party PROPERTIES
+                       FIXTURES_REQUIRED isc_readers_fuel LABELS "converters;readers" TIMEOUT 300)
+endif()
 
 # The checks themselves must be able to fail (broken files, wrong counts).
 if(EXISTS ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz)

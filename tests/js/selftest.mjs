@@ -1,7 +1,7 @@
 #!/usr/bin/env node
 // The reader checks must be able to fail: converts an .isc file, breaks the
-// outputs in known ways and expects check_gltf.mjs, check_obj.mjs and
-// check_vrml.mjs to reject each (and to accept the unbroken files).
+// outputs in known ways and expects check_gltf.mjs, check_obj.mjs,
+// check_vrml.mjs and check_stl.mjs to reject each (and to accept the unbroken files).
 // Usage: node selftest.mjs --bin BUILD/bin IN.isc WORK_DIR
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -76,6 +76,32 @@ check('good .wrl', 'check_vrml.mjs', [wrl, '--triangles', String(objTris), '--ob
 const text = fs.readFileSync(wrl, 'utf8');
 fs.writeFileSync(path.join(work, 'self_cut.wrl'), text.slice(0, Math.floor(text.length / 2)));
 check('truncated .wrl', 'check_vrml.mjs', [path.join(work, 'self_cut.wrl'), '--triangles', String(objTris)], false);
+
+const stl = path.join(work, 'self.stl');
+convert('isc2stl', stl);
+const stlBytes = fs.readFileSync(stl);
+const stlTris = stlBytes.readUInt32LE(80);
+check('good .stl', 'check_stl.mjs', [stl, '--triangles', String(stlTris)], true);
+check('wrong triangle count', 'check_stl.mjs', [stl, '--triangles', String(stlTris + 1)], false);
+check('wrong vertex count', 'check_stl.mjs', [stl, '--vertices', '1'], false, 'distinct corner positions');
+const variant = (name, edit) => {
+  const b = Buffer.from(stlBytes);
+  edit(b);
+  const p = path.join(work, name);
+  fs.writeFileSync(p, b);
+  return p;
+};
+check('a flipped triangle', 'check_stl.mjs', [variant('self_flipped.stl', (b) => {
+  const r = 84 + 12;  // swap corners 2 and 3 of the first triangle
+  const c2 = Buffer.from(b.subarray(r + 12, r + 24));
+  b.copy(b, r + 12, r + 24, r + 36);
+  c2.copy(b, r + 24);
+  for (let k = 0; k < 3; ++k) b.writeFloatLE(-b.readFloatLE(84 + 4 * k), 84 + 4 * k);  // and its normal with it
+})], false, 'same direction');
+check('a wrong normal', 'check_stl.mjs', [variant('self_normal.stl', (b) => b.writeFloatLE(-b.readFloatLE(84), 84))],
+  false, 'normal');
+check('"solid" header', 'check_stl.mjs', [variant('self_solid.stl', (b) => b.write('solid', 0, 'latin1'))], false,
+  'must not start with "solid"');
 
 console.log(`${TOOL}: ${failures === 0 ? 'all checks behave' : `${failures} check(s) misbehave`}`);
 process.exit(failures === 0 ? 0 : 1);
