@@ -175,6 +175,32 @@ put("obj", "quad_fan.obj", "# seed\nmtllib x.mtl\no a\nv 0 0 0\nv 1 0 0\nv 1 1 0
     "vt 0 0\nvn 0 0 1\ng side\nusemtl m\nf 1/1/1 2/1/1 3/1/1 4/1/1\nf -1 -2 -3\nf 1//1 2//1 5//1\ns off\n")
 put("obj", "continuation.obj", "v 0 0 0 1\nv 1 0 \\\n 0\nv 0 1 0\r\nf 1 2 3\n")
 
+# ------------------------------------------------------------------ STL
+
+
+def stl_binary(tris, header=b"seed"):
+    out = header.ljust(80, b" ")[:80] + struct.pack("<I", len(tris))
+    for t in tris:
+        out += struct.pack("<3f", 0, 0, 1) + b"".join(struct.pack("<3f", *c) for c in t) + b"\0\0"
+    return out
+
+
+def stl_ascii(tris, name="seed"):
+    lines = ["solid " + name]
+    for t in tris:
+        lines += ["  facet normal 0 0 1", "    outer loop"] + ["      vertex %r %r %r" % c for c in t] + \
+                 ["    endloop", "  endfacet"]
+    return "\n".join(lines + ["endsolid " + name, ""])
+
+
+tetra = [((0, 0, 0), (0, 1, 0), (1, 0, 0)), ((0, 0, 0), (0, 0, 1), (0, 1, 0)),
+         ((0, 0, 0), (1, 0, 0), (0, 0, 1)), ((1, 0, 0), (0, 1, 0), (0, 0, 1))]
+put("stl", "tetra_binary.stl", stl_binary(tetra))
+put("stl", "tetra_binary_solid_header.stl", stl_binary(tetra, b"solid tetra"))
+put("stl", "tetra_ascii.stl", stl_ascii(tetra))
+put("stl", "two_solids_crlf.stl", (stl_ascii(tetra[:2], "a") + stl_ascii(tetra[2:], "b").upper()).replace("\n", "\r\n"))
+put("stl", "negative_zero.stl", stl_binary([((0.0, 0, 0), (1, 0, 0), (0, 1, 0)), ((-0.0, 0, 0), (0, 1, 0), (1, 0, 0))]))
+
 # ------------------------------------------------------------------ VRML97
 put("vrml", "transform.wrl", """#VRML V2.0 utf8
 # seed
