@@ -472,6 +472,15 @@ TEST_F(Limits, VrmlIndexFarBeyondTheCoordinates) {
                       "2000000000");
 }
 
+TEST_F(Limits, StlBinaryCountFarBeyondTheFile) {
+  // A binary header declaring 2^28 triangles over a 134-byte file: refused by
+  // the size rule before anything is allocated for the triangles.
+  Bytes b(84, ' ');
+  isc::detail::put_u32(b, 80, uint32_t(1) << 28);
+  b.resize(134, 0);
+  expect_mesh_bounded(this, write("count.stl", b), "268435456 triangles");
+}
+
 TEST_F(Limits, ObjIndexFarBeyondTheVertices) {
   expect_mesh_bounded(this, write("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2000000000\n"), "2000000000");
 }
