@@ -217,6 +217,27 @@ ImportedMesh read_gltf(const std::string& path) {
   return out;
 }
 
+// Binary STL (vtkSTLWriter): three corners per triangle, not welded (the
+// comparison below is by corner positions).
+ImportedMesh read_stl(const std::string& path) {
+  ImportedMesh out;
+  out.source = path;
+  out.format = "stl";
+  const std::string b = slurp(path);
+  uint32_t n;
+  std::memcpy(&n, b.data() + 80, 4);
+  if (b.size() != 84 + 50 * size_t(n)) throw std::runtime_error(path + ": not a binary STL");
+  for (uint32_t t = 0; t < n; ++t) {
+    for (int k = 0; k < 9; ++k) {
+      float f;
+      std::memcpy(&f, b.data() + 84 + 50 * size_t(t) + 12 + 4 * k, 4);
+      out.mesh.positions.push_back(f);
+    }
+    for (uint32_t k = 0; k < 3; ++k) out.mesh.triangles.push_back(3 * t + k);
+  }
+  return out;
+}
+
 ImportedMesh read_mesh_locally(const std::string& path) {
   auto ends = [&](const char* e) {
     return path.size() >= std::strlen(e) && path.compare(path.size() - std::strlen(e), std::string::npos, e) == 0;
@@ -224,6 +245,7 @@ ImportedMesh read_mesh_locally(const std::string& path) {
   if (ends(".obj")) return read_obj(path);
   if (ends(".wrl")) return read_vrml(path);
   if (ends(".gltf")) return read_gltf(path);
+  if (ends(".stl")) return read_stl(path);
   throw std::runtime_error("no test reader for " + path);
 }
 
