@@ -400,7 +400,7 @@ TEST_F(Cli, UsageErrorsExitOne) {
       {"encode", raw_, "--raw-type", "u8", "--iso", "1", "-o", out},             // no --raw-dims
       {"encode", raw_, "--raw-dims", "16,14,12", "--raw-type", "u8", "--iso", "x", "-o", out},
       {"encode", raw_, "--raw-dims", "16,14,12", "--raw-type", "u8", "--iso", "1", "--codec", "lzma", "-o", out},
-      {"decode", path("a.isc"), "-o", path("a.stl")},
+      {"decode", path("a.isc"), "-o", path("a.3mf")},
       {"decode", path("a.isc"), "-o", path("a.obj"), "--surface", "-1"},
       {"info"},
   };
@@ -453,7 +453,7 @@ TEST_F(Cli, CodecSelectsDeflateOrContext) {
 
 TEST_F(Cli, UnsupportedMeshFormatListsSupported) {
   encode_blob(path("blob.isc"), "100");
-  const RunResult r = isc({"decode", path("blob.isc"), "-o", path("blob.stl")});
+  const RunResult r = isc({"decode", path("blob.isc"), "-o", path("blob.3mf")});
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find(".obj, .ply, .off"), std::string::npos) << r.err;
 }

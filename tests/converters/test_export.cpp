@@ -206,7 +206,9 @@ TEST(ExportFormat, ChosenByExtensionAnyCase) {
   EXPECT_EQ(f, ExportFormat::Obj);
   ASSERT_TRUE(isc::convert::export_format_from_path("b.wrl", &f));
   EXPECT_EQ(f, ExportFormat::Vrml);
-  EXPECT_FALSE(isc::convert::export_format_from_path("b.stl", nullptr));
+  ASSERT_TRUE(isc::convert::export_format_from_path("b.STL", &f));
+  EXPECT_EQ(f, ExportFormat::Stl);
+  EXPECT_FALSE(isc::convert::export_format_from_path("b.ply", nullptr));
   EXPECT_FALSE(isc::convert::export_format_from_path("dir.glb/b", nullptr));
 }
 
@@ -214,12 +216,12 @@ TEST(ExportFormat, UnsupportedExtensionIsInvalidArgumentNamingIt) {
   TempDir dir;
   const isc::File f = sphere_file();
   try {
-    isc::convert::export_file(f, dir / "x.stl", overwrite());
+    isc::convert::export_file(f, dir / "x.3mf", overwrite());
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::InvalidArgument);
-    EXPECT_NE(std::string(e.what()).find("'.stl'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(".glb, .gltf, .obj, .wrl"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'.3mf'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(".glb, .gltf, .obj, .wrl, .stl"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(dir.list().empty());
 }

@@ -524,7 +524,7 @@ TEST(ImportGltf, MissingFile) {
 }
 
 TEST(ImportMesh, UnknownExtension) {
-  EXPECT_IMPORT_ERROR(write_text("mesh.stl", "solid x\n"), ErrorCode::VolumeFormat, ".stl", ".obj");
+  EXPECT_IMPORT_ERROR(write_text("mesh.ply", "ply\n"), ErrorCode::VolumeFormat, ".ply", ".obj", ".stl");
 }
 
 // ---- OBJ ----------------------------------------------------------------------
