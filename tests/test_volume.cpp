@@ -1696,6 +1696,105 @@ TEST_F(VolumeReaders, MrcErrors) {
   }
 }
 
+// ================================================================ Gaussian cube
+
+// A cube file: two comments, line 3, the axes, one atom line per entry of
+// `atoms`, `extra` (the orbital line), then the values as given.
+std::string cube_text(const std::string& line3, const std::string& axes, int atoms, const std::string& extra,
+                      const std::string& values) {
+  std::string s = "comment one\n  comment two  \n" + line3 + "\n" + axes;
+  for (int a = 0; a < atoms; ++a) s += "    8    0.0  0.0  0.0  1.0\n";
+  return s + extra + values;
+}
+const char* const kCubeAxes = "    2   0.5 0.0 0.0\n    3   0.0 1.0 0.0\n    4   0.1 0.0 2.0\n";
+
+std::string cube_values(int count, int per_point = 1) {
+  std::string v;
+  for (int p = 0; p < count; ++p)
+    for (int k = 0; k < per_point; ++k) v += std::to_string(p * 10 + k) + ((p % 5) == 4 ? "\n" : " ");
+  return v + "\n";
+}
+
+TEST_F(VolumeReaders, CubeOrderUnitsAndValues) {
+  // 2 x 3 x 4 points (axis 1 slowest, axis 3 fastest), bohr (positive N),
+  // values broken across lines arbitrarily: value (i1, i2, i3) = 100 i1 + 10 i2 + i3.
+  std::string v;
+  for (int i1 = 0; i1 < 2; ++i1)
+    for (int i2 = 0; i2 < 3; ++i2)
+      for (int i3 = 0; i3 < 4; ++i3) v += std::to_string(100 * i1 + 10 * i2 + i3) + ((i3 % 3) == 2 ? "\r\n" : "  ");
+  const Volume vol = isc::read_volume(write("order.cube", cube_text("    1   0.5  -1.0   2.0", kCubeAxes, 1, "", v)));
+  EXPECT_EQ(vol.format, "cube");
+  EXPECT_EQ(vol.units, "angstrom");
+  ASSERT_EQ(vol.dims, (std::array<uint32_t, 3>{4, 3, 2}));  // i along axis 3, k along axis 1
+  ASSERT_EQ(vol.type, VoxelType::F64);
+  for (uint32_t k = 0; k < 2; ++k)
+    for (uint32_t j = 0; j < 3; ++j)
+      for (uint32_t i = 0; i < 4; ++i) EXPECT_EQ(vol.value(i + 4 * (j + 3 * k)), 100.0 * k + 10 * j + i);
+  const double b = 0.529177210903;
+  const double want[3][4] = {{0.1 * b, 0, 0.5 * b, 0.5 * b}, {0, 1.0 * b, 0, -1.0 * b}, {2.0 * b, 0, 0, 2.0 * b}};
+  expect_affine(vol.affine, want, 1e-15);
+  EXPECT_EQ(vol.description, "comment one; comment two");
+  // The same file gzip-compressed, as .cub.gz.
+  const std::string text = cube_text("    1   0.5  -1.0   2.0", kCubeAxes, 1, "", v);
+  const Volume gz = isc::read_volume(write("order.cub.gz", gzip(Bytes(text.begin(), text.end()))));
+  EXPECT_EQ(gz.data, vol.data);
+}
+
+TEST_F(VolumeReaders, CubeAngstromAxesOrbitalsAndNval) {
+  // Negative N: that axis in angstroms; the origin follows axis 1.
+  const std::string axes = "   -2   0.5 0.0 0.0\n    3   0.0 1.0 0.0\n   -4   0.0 0.0 0.25\n";
+  const double b = 0.529177210903;
+  const double want[3][4] = {{0, 0, 0.5, 0.5}, {0, 1.0 * b, 0, -1.0}, {0.25, 0, 0, 2.0}};
+  // NATOMS < 0: the orbital line; two values per point, the first is read.
+  const Volume mo = isc::read_volume(
+      write("mo.cube", cube_text("   -2   0.5  -1.0   2.0", axes, 2, "    2   12   13\n", cube_values(24, 2))));
+  expect_affine(mo.affine, want, 1e-15);
+  for (size_t p = 0; p < 24; ++p) EXPECT_EQ(mo.value(p), double(10 * p));
+  EXPECT_NE(mo.description.find("first of 2 values per point (orbital 12)"), std::string::npos) << mo.description;
+  // NVAL on line 3: the same rule, without orbital numbers.
+  const Volume nv =
+      isc::read_volume(write("nval.cube", cube_text("    0   0.5  -1.0   2.0   3", axes, 0, "", cube_values(24, 3))));
+  for (size_t p = 0; p < 24; ++p) EXPECT_EQ(nv.value(p), double(10 * p));
+  EXPECT_NE(nv.description.find("first of 3 values per point"), std::string::npos) << nv.description;
+}
+
+TEST_F(VolumeReaders, CubeErrors) {
+  const std::string l3 = "    1   0.5  -1.0   2.0";
+  const std::string v = cube_values(24);
+  EXPECT_VOLUME_ERROR(write("short.cube", "only one line\n"), ErrorCode::VolumeFormat, "short.cube", "comment lines");
+  EXPECT_VOLUME_ERROR(write("line3.cube", cube_text("    1   0.5  -1.0", kCubeAxes, 1, "", v)),
+                      ErrorCode::VolumeFormat, "line3.cube", "line 3", "NATOMS X0 Y0 Z0");
+  EXPECT_VOLUME_ERROR(write("origin.cube", cube_text("    1   0.5  nan   2.0", kCubeAxes, 1, "", v)),
+                      ErrorCode::VolumeHeader, "origin.cube", "line 3", "Y0", "finite");
+  EXPECT_VOLUME_ERROR(write("nvalbad.cube", cube_text(l3 + "   0", kCubeAxes, 1, "", v)), ErrorCode::VolumeHeader,
+                      "nvalbad.cube", "NVAL");
+  EXPECT_VOLUME_ERROR(write("axis.cube", cube_text(l3, "    2   0.5 0.0\n    3 0 1 0\n    4 0 0 1\n", 1, "", v)),
+                      ErrorCode::VolumeHeader, "axis.cube", "line 4", "axis 1", "'N X Y Z'");
+  EXPECT_VOLUME_ERROR(write("axisnum.cube", cube_text(l3, "    2 0.5 0 0\n    3 0 one 0\n    4 0 0 1\n", 1, "", v)),
+                      ErrorCode::VolumeHeader, "axisnum.cube", "line 5", "axis 2 step Y");
+  EXPECT_VOLUME_ERROR(write("zero.cube", cube_text(l3, "    2 0.5 0 0\n    0 0 1 0\n    4 0 0 1\n", 1, "", v)),
+                      ErrorCode::VolumeHeader, "zero.cube", "axis 2 has N = 0");
+  EXPECT_VOLUME_ERROR(write("big.cube", cube_text(l3, "    2 0.5 0 0\n 40000 0 1 0\n    4 0 0 1\n", 1, "", v)),
+                      ErrorCode::VolumeHeader, "big.cube", "N3, N2, N1");
+  EXPECT_VOLUME_ERROR(write("atoms.cube", cube_text("    3   0.5  -1.0   2.0", kCubeAxes, 1, "", "")),
+                      ErrorCode::VolumeHeader, "atoms.cube", "line 8", "after 1 of the 3 atom lines");
+  EXPECT_VOLUME_ERROR(write("atomline.cube", cube_text(l3, kCubeAxes, 0, "    8 0.0 1.0 2.0\n", v)),
+                      ErrorCode::VolumeHeader, "atomline.cube", "line 7", "atom 1", "'Z charge x y z'");
+  EXPECT_VOLUME_ERROR(write("mos.cube", cube_text("   -1   0.5  -1.0   2.0", kCubeAxes, 1, "    2  12  x\n", v)),
+                      ErrorCode::VolumeHeader, "mos.cube", "orbital number 2 of 2", "'x'");
+  EXPECT_VOLUME_ERROR(write("few.cube", cube_text(l3, kCubeAxes, 1, "", cube_values(20))), ErrorCode::VolumeData,
+                      "few.cube", "ends after 20 of the 24 values");
+  EXPECT_VOLUME_ERROR(write("bad.cube", cube_text(l3, kCubeAxes, 1, "", "1 2 3\n4 five 6\n")), ErrorCode::VolumeData,
+                      "bad.cube", "line 9", "value 5", "'five'");
+  EXPECT_VOLUME_ERROR(write("extra.cube", cube_text(l3, kCubeAxes, 1, "", v + "99\n")), ErrorCode::VolumeData,
+                      "extra.cube", "'99' follows the 24 values");
+  EXPECT_VOLUME_ERROR(write("flat.cube", cube_text(l3, "    2 1 0 0\n    3 2 0 0\n    4 0 0 1\n", 1, "", v)),
+                      ErrorCode::VolumeHeader, "flat.cube", "linearly dependent");
+  // A header declaring more values than the text could hold: refused before allocating.
+  EXPECT_VOLUME_ERROR(write("huge.cube", cube_text(l3, "  2000 1 0 0\n  2000 0 1 0\n  2000 0 0 1\n", 1, "", v)),
+                      ErrorCode::VolumeData, "huge.cube", "8000000000 values", "bytes of text can hold");
+}
+
 // ================================================================ raw + dispatch
 
 TEST_F(VolumeReaders, Raw) {

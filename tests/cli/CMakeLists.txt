@@ -78,6 +78,13 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(volume.mrc.third_party PROPERTIES LABELS "cli;volume" TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "[1-9][0-9]* MRC/CCP4 maps checked against mrcfile and gemmi, 0 failed"
                        SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  # The Gaussian cube reader against ASE (cube files it writes, read back by it).
+  add_test(NAME volume.cube.third_party
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_cube.py $<TARGET_FILE:isc_cli>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cube)
+  set_tests_properties(volume.cube.third_party PROPERTIES LABELS "cli;volume" TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* cube files checked against ASE, 0 failed"
+                       SKIP_REGULAR_EXPRESSION "SKIPPED:")
   # The normative pseudocode of spec §6.4 itself, run over the codec-2 vectors
   # and compared with the reference decoder.
   add_test(NAME spec.pseudocode.codec2

@@ -41,6 +41,8 @@ try:
 except ImportError as e:  # pragma: no cover
     print("SKIPPED: %s (Debian: python3-mrcfile python3-gemmi python3-numpy)" % e)
     sys.exit(0)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from volume_checks import vertices_on_crossed_edges  # noqa: E402
 
 ISC, WORK = sys.argv[1], sys.argv[2]
 os.makedirs(WORK, exist_ok=True)
@@ -139,48 +141,13 @@ def check(name, path, iso, gemmi_setup=False):
                      (c, r, s, data[s, r, c], gv, u, v, w))
                 return
     # The decoded mesh: each vertex on its crossed edge.
-    obj = os.path.join(WORK, name + ".obj")
-    run("decode", out, "-o", obj, "--force", "--quiet")
-    verts = np.array([[float(x) for x in line.split()[1:4]] for line in open(obj) if line.startswith("v ")])
-    vol = np.transpose(data, (2, 1, 0))  # [c, r, s]: index (i, j, k) of the grid
-    inside = vol >= iso
-    exact = {}
-    for a in range(3):
-        lo_sl = [slice(None)] * 3
-        hi_sl = [slice(None)] * 3
-        lo_sl[a] = slice(0, -1)
-        hi_sl[a] = slice(1, None)
-        crossed = inside[tuple(lo_sl)] != inside[tuple(hi_sl)]
-        v0, v1 = vol[tuple(lo_sl)], vol[tuple(hi_sl)]
-        for ijk in zip(*np.nonzero(crossed)):
-            t = (iso - v0[ijk]) / (v1[ijk] - v0[ijk])
-            exact[(int(ijk[0]), int(ijk[1]), int(ijk[2]), a)] = t
-    if len(verts) != len(exact):
-        fail(name, "%d decoded vertices, the map has %d crossed edges at %r" % (len(verts), len(exact), iso))
+    problem, nverts = vertices_on_crossed_edges(ISC, out, os.path.join(WORK, name + ".obj"),
+                                                np.transpose(data, (2, 1, 0)), iso, A)  # [c, r, s] = (i, j, k)
+    if problem:
+        fail(name, problem)
         return
-    index = np.linalg.solve(A[:, :3], (verts - A[:, 3]).T).T  # back to grid indices
-    seen = set()
-    for x in index:
-        rounded = np.round(x)
-        off = np.abs(x - rounded)
-        a = int(np.argmax(off))
-        others = [b for b in range(3) if b != a]
-        if off[others].max() > 1e-3:
-            fail(name, "vertex at index %s is on no grid edge" % x)
-            return
-        key = [int(v) for v in rounded]
-        key[a] = int(np.floor(x[a]))  # t^ is in [2^-9, 1 - 2^-9]: never on a grid point
-        t = x[a] - key[a]
-        edge = (key[0], key[1], key[2], a)
-        if edge not in exact or edge in seen:
-            fail(name, "vertex at index %s names edge %s, %s" % (x, edge, "twice" if edge in seen else "not crossed"))
-            return
-        seen.add(edge)
-        if abs(t - exact[edge]) > 2.0 ** -9 + 1e-4:
-            fail(name, "vertex on edge %s at t = %.6f, the exact crossing is at %.6f" % (edge, t, exact[edge]))
-            return
     checked += 1
-    print("ok %s: %d x %d x %d, %d vertices" % (name, n[0], n[1], n[2], len(verts)))
+    print("ok %s: %d x %d x %d, %d vertices" % (name, n[0], n[1], n[2], nverts))
 
 
 def blobs(shape):

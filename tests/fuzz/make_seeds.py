@@ -164,6 +164,25 @@ put("mrc", "u16_permuted_skewed_ext.ccp4", mrc((4, 3, 2), 6, ramp(n, 2), start=(
                                                 cellb=(80.0, 100.0, 110.0), mapcrs=(3, 1, 2), ext=bytes(range(64))))
 put("mrc", "f32.mrc.gz", gzip.compress(mrc((4, 3, 2), 2, struct.pack("<24f", *range(n))), mtime=0))
 
+# ------------------------------------------------------------------ Gaussian cube
+
+
+def cube(line3, axes, atoms, extra, values):
+    s = "seed cube\nOUTER LOOP: X, MIDDLE LOOP: Y, INNER LOOP: Z\n" + line3 + "\n" + axes
+    s += "    8    0.000000    0.000000    0.000000    0.000000\n" * atoms
+    return s + extra + values
+
+
+vals = "".join("%13.5e%s" % (i * 0.01 - 0.1, "\n" if i % 6 == 5 else "") for i in range(24)) + "\n"
+put("cube", "bohr.cube", cube("    1    0.000000    0.000000    0.000000", "    2    0.5 0.0 0.0\n    3    0.0 0.5 0.0\n"
+                                 "    4    0.0 0.0 0.5\n", 1, "", vals))
+put("cube", "angstrom_skewed.cube", cube("    1    0.5   -1.0    2.0", "   -2    0.5 0.0 0.0\n   -3    0.1 0.5 0.0\n"
+                                            "   -4    0.0 0.2 0.5\n", 1, "", vals))
+put("cube", "orbitals.cube", cube("   -2    0.0    0.0    0.0", "    2 0.5 0 0\n    3 0 0.5 0\n    4 0 0 0.5\n", 2,
+                                  "    2   12   13\n", vals + vals))
+put("cube", "nval.cube.gz", gzip.compress(cube("    0    0.0    0.0    0.0    2", "    2 0.5 0 0\n    3 0 0.5 0\n"
+                                               "    4 0 0 0.5\n", 0, "", vals + vals).encode(), mtime=0))
+
 # ------------------------------------------------------------------ raw
 put("raw", "64", ramp(64, 1))
 put("raw", "200", ramp(200, 1))

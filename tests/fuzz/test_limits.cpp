@@ -219,6 +219,12 @@ TEST_F(Limits, MrcGzipDeclaringHuge) {
   expect_volume_bounded(write("huge.mrc.gz", gzip_bytes(mrc_header(32767, 32767, 16, 2))), "gzip");
 }
 
+TEST_F(Limits, CubeDeclaringHuge) {
+  // 2000^3 points declared in a 200-byte cube file: refused before the voxels are allocated.
+  const std::string text = "c\nc\n    1 0 0 0\n 2000 1 0 0\n 2000 0 1 0\n 2000 0 0 1\n    8 0 0 0 0\n1 2 3\n";
+  expect_volume_bounded(write("huge.cube", Bytes(text.begin(), text.end())), "bytes of text can hold");
+}
+
 TEST_F(Limits, NrrdDeclaringHugeRaw) {
   expect_volume_bounded(
       write("huge.nrrd", std::string("NRRD0004\ntype: double\ndimension: 3\nsizes: 32768 32768 16\nencoding: raw\nendian: little\n\n") +

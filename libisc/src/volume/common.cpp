@@ -198,6 +198,9 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
   if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) return read_nrrd(path);
   if (ends_with(path, ".mhd") || ends_with(path, ".mha")) return read_metaimage(path);
   if (ends_with(path, ".vti")) return read_vti(path);
+  for (const char* ext : {".cube", ".cub"}) {
+    if (ends_with(to_lower(path), ext) || ends_with(to_lower(path), std::string(ext) + ".gz")) return read_cube(path);
+  }
   for (const char* ext : {".mrc", ".mrcs", ".map", ".ccp4", ".rec"}) {
     if (ends_with(to_lower(path), ext) || ends_with(to_lower(path), std::string(ext) + ".gz")) return read_mrc(path);
   }
@@ -211,7 +214,8 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
   }
   fail(ErrorCode::VolumeFormat, path,
        "unknown volume format: the extension is none of .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mhd, .mha, "
-       ".vti, .mrc, .mrcs, .map, .ccp4, .rec (each MRC one also .gz) and the contents match none of them (use a "
+       ".vti, .mrc, .mrcs, .map, .ccp4, .rec, .cube, .cub (each MRC and cube one also .gz) and the contents match "
+       "none of them (use a "
        "raw layout to read raw voxels)");
 }
 
