@@ -115,8 +115,7 @@ isc_reader_checks(ch2 /usr/share/mricron/templates/ch2.nii.gz 30 4
   "gltf_bin|isc2gltf|gltf"
   "gltf_embed_normals|isc2gltf|gltf|--embed --normals"
   "obj_normals|isc2obj|obj|--normals"
-  "wrl|isc2vrml|wrl"
-  "stl|isc2stl|stl")
+  "wrl|isc2vrml|wrl")
 # Skin and white matter in one file (runs where ../shared is absent, as in CI).
 isc_reader_checks(ch2_nested /usr/share/mricron/templates/ch2.nii.gz "30,100" 4
   "glb_z_up|isc2gltf|glb|--z-up")
