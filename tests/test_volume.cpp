@@ -1688,7 +1688,7 @@ TEST_F(VolumeReaders, MrcErrors) {
     Bytes gz = gzip(Bytes(full.begin(), full.end() - 8));
     EXPECT_VOLUME_ERROR(write("cut.mrc.gz", gz), ErrorCode::VolumeData, "cut.mrc.gz", "gzip data is truncated");
     EXPECT_VOLUME_ERROR(write("head.mrc.gz", gzip(Bytes(full.begin(), full.begin() + 600))), ErrorCode::VolumeHeader,
-                        "head.mrc.gz", "inside the 1024-byte MRC header");
+                        "head.mrc.gz", "inside the 1024-byte MRC/CCP4 header");
     Mrc h = good;
     h.n[0] = h.n[1] = h.n[2] = 2000;  // 32 GB declared in a few bytes of gzip
     EXPECT_VOLUME_ERROR(write("bomb.mrc.gz", gzip(h.header())), ErrorCode::VolumeData, "bomb.mrc.gz",

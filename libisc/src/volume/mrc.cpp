@@ -115,27 +115,8 @@ float half_to_float(uint16_t h) {
 }  // namespace
 
 Volume read_mrc(const std::string& path) {
-  InputFile f(path);
-  uint8_t magic2[2] = {0, 0};
-  if (f.size() >= 2) f.read_at(0, magic2, 2);
-  const bool gz = magic2[0] == 0x1f && magic2[1] == 0x8b;
-
   Header h;
-  std::unique_ptr<FileInflater> inf;
-  if (gz) {
-    inf = std::make_unique<FileInflater>(f, 0, f.size());
-    const uint64_t got = inf->read(h.b, kHeaderSize);
-    if (got < kHeaderSize) {
-      fail(ErrorCode::VolumeHeader, path,
-           "gzip data ends after " + std::to_string(got) + " bytes, inside the 1024-byte MRC header");
-    }
-  } else {
-    if (f.size() < kHeaderSize) {
-      fail(ErrorCode::VolumeFormat, path,
-           "file is " + std::to_string(f.size()) + " bytes, shorter than a 1024-byte MRC/CCP4 header");
-    }
-    f.read_at(0, h.b, kHeaderSize);
-  }
+  HeaderedFile f(path, h.b, kHeaderSize, "1024-byte MRC/CCP4 header");
 
   // Byte order: the machine stamp, unless MODE and NX, NY, NZ make sense only
   // in the other order (writers that leave the stamp zero, or write the
@@ -316,28 +297,7 @@ Volume read_mrc(const std::string& path) {
                              std::to_string(dims[1]) + " x " + std::to_string(dims[2]) + ", mode " +
                              std::to_string(mode) + ") after the 1024-byte header and NSYMBT = " +
                              std::to_string(nsymbt) + " bytes of extended header";
-  if (gz) {
-    if (offset + nbytes > max_inflated_size(f.size())) {
-      fail(ErrorCode::VolumeData, path,
-           "header declares " + layout + ", more than " + std::to_string(f.size()) + " bytes of gzip data can hold");
-    }
-    uint8_t* const dst = allocate();
-    const uint64_t skipped = inf->skip(offset - kHeaderSize);
-    const uint64_t got = skipped == offset - kHeaderSize ? inf->read(dst, nbytes) : 0;
-    if (got < nbytes) {
-      fail(ErrorCode::VolumeData, path,
-           "gzip data is truncated: it inflates to " + std::to_string(inf->produced()) + " bytes, but the header declares " +
-               layout + " (" + std::to_string(offset + nbytes) + " bytes expected)");
-    }
-  } else {
-    if (f.size() < offset || f.size() - offset < nbytes) {
-      fail(ErrorCode::VolumeData, path,
-           "file is truncated: " + std::to_string(f.size()) + " bytes, but the header declares " + layout + " (" +
-               std::to_string(offset + nbytes) + " bytes expected)");
-    }
-    uint8_t* const dst = allocate();
-    f.read_at(offset, dst, size_t(nbytes));
-  }
+  f.read_data(offset, nbytes, allocate, layout);
   const Endian order = file_le ? Endian::Little : Endian::Big;
   if (half) {
     if (h.swap) swap_bytes(halves.data(), vol.voxel_count(), 2);

@@ -139,27 +139,9 @@ Affine affine_from_header(const Header& h, const std::string& file) {
 }  // namespace
 
 Volume read_nifti(const std::string& path) {
-  InputFile f(path);
-  uint8_t magic2[2] = {0, 0};
-  if (f.size() >= 2) f.read_at(0, magic2, 2);
-  const bool gz = magic2[0] == 0x1f && magic2[1] == 0x8b;
-
   Header h;
-  std::unique_ptr<FileInflater> inf;
-  if (gz) {
-    inf = std::make_unique<FileInflater>(f, 0, f.size());
-    const uint64_t got = inf->read(h.b, kHeaderSize);
-    if (got < kHeaderSize) {
-      fail(ErrorCode::VolumeHeader, path,
-           "gzip data ends after " + std::to_string(got) + " bytes, inside the 348-byte NIfTI-1 header");
-    }
-  } else {
-    if (f.size() < kHeaderSize) {
-      fail(ErrorCode::VolumeFormat, path,
-           "file is " + std::to_string(f.size()) + " bytes, shorter than a 348-byte NIfTI-1 header");
-    }
-    f.read_at(0, h.b, kHeaderSize);
-  }
+  HeaderedFile f(path, h.b, kHeaderSize, "348-byte NIfTI-1 header");
+  const bool gz = f.gzip();
 
   // Byte order from sizeof_hdr.
   const int32_t sizeof_hdr = h.i32(kSizeofHdr);
@@ -266,38 +248,18 @@ Volume read_nifti(const std::string& path) {
   vol.source = path;
   vol.format = "nifti";
 
-  // Voxels.
-  if (gz) {
-    if (offset + nbytes > max_inflated_size(f.size())) {
-      fail(ErrorCode::VolumeData, path,
-           "header declares " + std::to_string(nbytes) + " bytes of voxel data at vox_offset " +
-               std::to_string(offset) + ", more than " + std::to_string(f.size()) +
-               " bytes of gzip data can hold");
-    }
+  // Voxels: after the header, or at the start of the .img of a pair.
+  const auto buffer = [&]() {
     allocate_data(vol, path);
-    const uint64_t skipped = inf->skip(offset - kHeaderSize);
-    const uint64_t got = skipped == offset - kHeaderSize ? inf->read(vol.data.data(), nbytes) : 0;
-    if (got < nbytes) {
-      fail(ErrorCode::VolumeData, path,
-           "gzip data is truncated: it inflates to " + std::to_string(inf->produced()) +
-               " bytes, but the header declares " + std::to_string(nbytes) + " bytes of voxel data at vox_offset " +
-               std::to_string(offset) + " (" + std::to_string(offset + nbytes) + " bytes expected)");
-    }
+    return vol.data.data();
+  };
+  const std::string layout =
+      std::to_string(nbytes) + " bytes of voxel data at vox_offset " + std::to_string(offset);
+  if (pair) {
+    InputFile img(data_path, data_file_label(path, data_path));
+    read_plain_data(img, offset, nbytes, buffer, layout);
   } else {
-    std::unique_ptr<InputFile> img;
-    InputFile* df = &f;
-    if (pair) {
-      img = std::make_unique<InputFile>(data_path, data_file_label(path, data_path));
-      df = img.get();
-    }
-    if (df->size() < offset || df->size() - offset < nbytes) {
-      fail(ErrorCode::VolumeData, df->label(),
-           "file is truncated: " + std::to_string(df->size()) + " bytes, but the header declares " +
-               std::to_string(nbytes) + " bytes of voxel data at vox_offset " + std::to_string(offset) + " (" +
-               std::to_string(offset + nbytes) + " bytes expected)");
-    }
-    allocate_data(vol, path);
-    df->read_at(offset, vol.data.data(), size_t(nbytes));
+    f.read_data(offset, nbytes, buffer, layout);
   }
   data_to_host(vol, order);
   return vol;

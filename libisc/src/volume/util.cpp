@@ -17,6 +17,56 @@
 namespace isc {
 namespace volume_detail {
 
+HeaderedFile::HeaderedFile(const std::string& path, uint8_t* header, size_t header_size,
+                           const std::string& header_name)
+    : file_(path), header_size_(header_size) {
+  uint8_t magic[2] = {0, 0};
+  if (file_.size() >= 2) file_.read_at(0, magic, 2);
+  if (magic[0] == 0x1f && magic[1] == 0x8b) {
+    inf_ = std::make_unique<FileInflater>(file_, 0, file_.size());
+    const uint64_t got = inf_->read(header, header_size);
+    if (got < header_size) {
+      fail(ErrorCode::VolumeHeader, path,
+           "gzip data ends after " + std::to_string(got) + " bytes, inside the " + header_name);
+    }
+    return;
+  }
+  if (file_.size() < header_size) {
+    fail(ErrorCode::VolumeFormat, path,
+         "file is " + std::to_string(file_.size()) + " bytes, shorter than a " + header_name);
+  }
+  file_.read_at(0, header, header_size);
+}
+
+void read_plain_data(InputFile& file, uint64_t offset, uint64_t nbytes, const std::function<uint8_t*()>& buffer,
+                     const std::string& layout) {
+  if (file.size() < offset || file.size() - offset < nbytes) {
+    fail(ErrorCode::VolumeData, file.label(),
+         "file is truncated: " + std::to_string(file.size()) + " bytes, but the header declares " + layout + " (" +
+             std::to_string(offset + nbytes) + " bytes expected)");
+  }
+  uint8_t* const dst = buffer();
+  file.read_at(offset, dst, size_t(nbytes));
+}
+
+void HeaderedFile::read_data(uint64_t offset, uint64_t nbytes, const std::function<uint8_t*()>& buffer,
+                             const std::string& layout) {
+  if (!inf_) return read_plain_data(file_, offset, nbytes, buffer, layout);
+  const std::string& path = file_.label();
+  if (offset + nbytes > max_inflated_size(file_.size())) {
+    fail(ErrorCode::VolumeData, path,
+         "header declares " + layout + ", more than " + std::to_string(file_.size()) + " bytes of gzip data can hold");
+  }
+  uint8_t* const dst = buffer();
+  const uint64_t skipped = inf_->skip(offset - header_size_);
+  const uint64_t got = skipped == offset - header_size_ ? inf_->read(dst, nbytes) : 0;
+  if (got < nbytes) {
+    fail(ErrorCode::VolumeData, path,
+         "gzip data is truncated: it inflates to " + std::to_string(inf_->produced()) +
+             " bytes, but the header declares " + layout + " (" + std::to_string(offset + nbytes) + " bytes expected)");
+  }
+}
+
 uint64_t max_inflated_size(uint64_t compressed_bytes) {
   if (compressed_bytes > (UINT64_MAX - 4096) / kMaxDeflateRatio) return UINT64_MAX;
   return compressed_bytes * kMaxDeflateRatio + 4096;

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -96,6 +98,35 @@ class FileInflater {
 // ends early, or holds more than out_len bytes.
 void inflate_buffer(const std::string& file, const std::string& what, const uint8_t* in,
                     size_t in_len, uint8_t* out, size_t out_len);
+
+// A binary volume file that starts with a fixed-size header and holds its
+// voxels at an offset after it, plain or gzip-compressed as a whole (by the
+// gzip magic): NIfTI-1 single files, MRC/CCP4 maps.
+class HeaderedFile {
+ public:
+  // Opens `path` and reads its first `header_size` bytes into `header`.
+  // `header_name` names the header in errors, e.g. "348-byte NIfTI-1 header".
+  HeaderedFile(const std::string& path, uint8_t* header, size_t header_size, const std::string& header_name);
+  bool gzip() const { return inf_ != nullptr; }
+  InputFile& file() { return file_; }
+  // Reads the `nbytes` of voxel data at `offset` (>= the header size, in the
+  // inflated stream for gzip) into the buffer `buffer()` returns; `buffer` is
+  // called only once the data is known to be there (plain) or possible
+  // (gzip: within the deflate ratio), so that a lying header allocates
+  // nothing. `layout` describes the data in errors ("N bytes of voxel data at
+  // vox_offset K").
+  void read_data(uint64_t offset, uint64_t nbytes, const std::function<uint8_t*()>& buffer, const std::string& layout);
+
+ private:
+  InputFile file_;
+  size_t header_size_;
+  std::unique_ptr<FileInflater> inf_;
+};
+
+// The plain-file half of HeaderedFile::read_data, for a data file of its own
+// (a NIfTI .img): VolumeData naming file.label() when the file is too short.
+void read_plain_data(InputFile& file, uint64_t offset, uint64_t nbytes, const std::function<uint8_t*()>& buffer,
+                     const std::string& layout);
 
 bool host_is_little_endian();
 // Reverses the bytes of each of `count` elements of `elem_size` bytes.
