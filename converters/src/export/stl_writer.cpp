@@ -11,19 +11,8 @@
 namespace isc::convert::detail {
 namespace {
 
-inline char* put_u32_le(char* p, uint32_t v) {
-  p[0] = static_cast<char>(v & 0xff);
-  p[1] = static_cast<char>((v >> 8) & 0xff);
-  p[2] = static_cast<char>((v >> 16) & 0xff);
-  p[3] = static_cast<char>((v >> 24) & 0xff);
-  return p + 4;
-}
-
-inline char* put_f32_le(char* p, float v) {
-  uint32_t bits;
-  std::memcpy(&bits, &v, 4);
-  return put_u32_le(p, bits);
-}
+using isc::detail::put_f32_le;  // util/text_out.h
+using isc::detail::put_u32_le;
 
 // The unit normal of triangle (a, b, c) by the right-hand rule, in binary64
 // from the float32 corners; (0, 0, 0) for a triangle of zero area.

@@ -59,22 +59,10 @@ class BufferedOutput {
   size_t used_ = 0;
 };
 
-using isc::detail::put_float;  // util/text_out.h
+using isc::detail::put_f32_le;  // util/text_out.h
+using isc::detail::put_float;
+using isc::detail::put_u32_le;
 using isc::detail::put_uint;
-
-inline char* put_u32_le(char* p, uint32_t v) {
-  p[0] = static_cast<char>(v & 0xff);
-  p[1] = static_cast<char>((v >> 8) & 0xff);
-  p[2] = static_cast<char>((v >> 16) & 0xff);
-  p[3] = static_cast<char>((v >> 24) & 0xff);
-  return p + 4;
-}
-
-inline char* put_f32_le(char* p, float v) {
-  uint32_t bits;
-  std::memcpy(&bits, &v, 4);
-  return put_u32_le(p, bits);
-}
 
 constexpr bool host_is_little_endian() {
 #if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__)

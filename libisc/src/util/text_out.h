@@ -1,11 +1,12 @@
-// Number formatting shared by the mesh writers of the core (OBJ/OFF) and of
-// the converters (OBJ/VRML).
+// Number formatting shared by the mesh writers of the core (OBJ/OFF, and
+// PLY's binary records) and of the converters (OBJ/VRML, and STL's).
 #ifndef ISC_UTIL_TEXT_OUT_H
 #define ISC_UTIL_TEXT_OUT_H
 
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 
 namespace isc::detail {
 
@@ -20,6 +21,20 @@ inline char* put_float(char* p, float v) {
 
 // At most 20 bytes.
 inline char* put_uint(char* p, uint64_t v) { return std::to_chars(p, p + 24, v).ptr; }
+
+// Binary records: little-endian, whatever the host's byte order. 4 bytes each.
+inline char* put_u32_le(char* p, uint32_t v) {
+  p[0] = static_cast<char>(v & 0xff);
+  p[1] = static_cast<char>((v >> 8) & 0xff);
+  p[2] = static_cast<char>((v >> 16) & 0xff);
+  p[3] = static_cast<char>((v >> 24) & 0xff);
+  return p + 4;
+}
+inline char* put_f32_le(char* p, float v) {
+  uint32_t bits;
+  std::memcpy(&bits, &v, 4);
+  return put_u32_le(p, bits);
+}
 
 }  // namespace isc::detail
 
