@@ -1,5 +1,5 @@
 // Mesh export (converters/include/isc/convert/mesh_export.h): glTF read back through
-// tinygltf's own loader, OBJ and VRML text, atomic output, and the exit
+// tinygltf's own loader, OBJ and VRML text, binary STL byte for byte, atomic output, and the exit
 // codes of isc2gltf / isc2obj / isc2vrml. The third-party reader checks
 // (Khronos glTF-Validator, three.js) are the CTest tests converters.readers.*.
 #include <dirent.h>
@@ -1056,5 +1056,66 @@ TEST(ExportTools, ExitCodesAndMessages) {
   EXPECT_FALSE(has_temp_files(dir.list()));
   EXPECT_FALSE(exists(dir / "x.glb"));
 }
+
+// ---- STL ------------------------------------------------------------------------
+
+// Little-endian fields of a binary file read into memory.
+uint32_t get_u32(const std::vector<uint8_t>& b, size_t at) {
+  return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 | uint32_t(b[at + 3]) << 24;
+}
+float get_f32(const std::vector<uint8_t>& b, size_t at) {
+  const uint32_t u = get_u32(b, at);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+
+TEST(ExportStl, LayoutByteForByte) {
+  TempDir dir;
+  const isc::File f = sphere_file({100, 180});
+  const isc::Mesh a = isc::decode(f, 0), b = isc::decode(f, 1);
+  const std::string path = dir / "two.stl";
+  isc::convert::ExportOptions o;
+  o.scale = 0.5;
+  const auto summary = isc::convert::export_meshes({{"outer", &a}, {"inner", &b}}, path, o);
+  EXPECT_EQ(summary.format, isc::convert::ExportFormat::Stl);
+  const std::string text = read_text(path);
+  const std::vector<uint8_t> s(text.begin(), text.end());
+  const size_t nt = a.triangle_count() + b.triangle_count();
+  ASSERT_EQ(s.size(), 84 + 50 * nt);
+  const std::string header(s.begin(), s.begin() + 80);
+  EXPECT_EQ(header.rfind("binary STL, libisc ", 0), 0u) << header;
+  EXPECT_NE(header.find("outer inner"), std::string::npos) << header;
+  EXPECT_EQ(get_u32(s, 80), nt);
+  size_t at = 84, zero_normals = 0;
+  for (const isc::Mesh* m : {&a, &b}) {
+    for (size_t t = 0; t < m->triangle_count(); ++t, at += 50) {
+      double c[3][3];
+      for (int k = 0; k < 3; ++k)
+        for (int x = 0; x < 3; ++x) {
+          const float want = float(m->positions[3 * m->triangles[3 * t + k] + x] * 0.5);
+          ASSERT_EQ(get_f32(s, at + 12 + 12 * k + 4 * x), want) << "triangle " << t;
+          c[k][x] = want;
+        }
+      const double u[3] = {c[1][0] - c[0][0], c[1][1] - c[0][1], c[1][2] - c[0][2]};
+      const double v[3] = {c[2][0] - c[0][0], c[2][1] - c[0][1], c[2][2] - c[0][2]};
+      double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      const float got[3] = {get_f32(s, at), get_f32(s, at + 4), get_f32(s, at + 8)};
+      if (len == 0) {
+        ++zero_normals;
+        EXPECT_EQ(got[0], 0.0f);
+        EXPECT_EQ(got[1], 0.0f);
+        EXPECT_EQ(got[2], 0.0f);
+      } else {
+        for (int x = 0; x < 3; ++x) EXPECT_NEAR(got[x], n[x] / len, 1e-6) << "triangle " << t;
+      }
+      EXPECT_EQ(s[at + 48], 0);
+      EXPECT_EQ(s[at + 49], 0);
+    }
+  }
+  EXPECT_LT(zero_normals, nt);
+}
+
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Mesh readers (isc::convert::import_mesh): glTF/GLB, OBJ, VRML97. Each
+// Mesh readers (isc::convert::import_mesh): glTF/GLB, OBJ, VRML97, STL. Each
 // feature on a small file written here, each error path with its code and a
 // message naming the file, and real files written by VTK
 // (tests/converters/fixtures, made by make_fixtures.py) against the counts
@@ -525,6 +525,107 @@ TEST(ImportGltf, MissingFile) {
 
 TEST(ImportMesh, UnknownExtension) {
   EXPECT_IMPORT_ERROR(write_text("mesh.ply", "ply\n"), ErrorCode::VolumeFormat, ".ply", ".obj", ".stl");
+}
+
+// ---- STL ----------------------------------------------------------------------
+
+void put_le32(std::vector<uint8_t>& b, uint32_t v) {
+  for (int i = 0; i < 4; ++i) b.push_back(uint8_t(v >> (8 * i)));
+}
+void put_lef32(std::vector<uint8_t>& b, float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, 4);
+  put_le32(b, u);
+}
+
+// A binary STL of the given triangles (9 floats each), normals (1, 2, 3) (not used by readers).
+std::vector<uint8_t> binary_stl(const std::vector<float>& corners, const std::string& header = "test") {
+  std::vector<uint8_t> b(80, ' ');
+  std::memcpy(b.data(), header.data(), std::min<size_t>(80, header.size()));
+  put_le32(b, uint32_t(corners.size() / 9));
+  for (size_t t = 0; t < corners.size(); t += 9) {
+    put_lef32(b, 1), put_lef32(b, 2), put_lef32(b, 3);
+    for (size_t k = 0; k < 9; ++k) put_lef32(b, corners[t + k]);
+    b.push_back(0), b.push_back(0);
+  }
+  return b;
+}
+
+// Two triangles sharing the edge (1,0,0)-(0,1,0); the shared corners are
+// repeated, one of them with -0 for +0.
+const std::vector<float> kTwo = {0, 0, 0, 1, 0, 0, 0, 1, 0, /**/ 1, -0.0f, 0, 1, 1, 0, 0, 1, 0};
+
+TEST(ImportStl, BinaryCornersAreWeldedInFirstUseOrder) {
+  const ImportedMesh m = import_mesh(write_bytes("two.stl", binary_stl(kTwo)));
+  EXPECT_EQ(m.format, "stl");
+  ASSERT_EQ(m.mesh.vertex_count(), 4u);
+  EXPECT_EQ(m.mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2}));
+  EXPECT_EQ(m.mesh.positions, (std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}));
+}
+
+TEST(ImportStl, BinaryWhoseHeaderSaysSolid) {
+  // Many binary writers start the header with "solid": the size decides.
+  const ImportedMesh m = import_mesh(write_bytes("solid_header.stl", binary_stl(kTwo, "solid from a CAD tool")));
+  EXPECT_EQ(m.mesh.triangle_count(), 2u);
+}
+
+TEST(ImportStl, AsciiSolidsFacetsAndKeywordCase) {
+  const std::string text =
+      "solid first\r\n"
+      "  facet normal 0 0 1\r\n    outer loop\r\n      vertex 0 0 0\r\n      vertex 1 0 0\r\n"
+      "      vertex 0 1 0\r\n    endloop\r\n  endfacet\r\nendsolid first\r\n"
+      "SOLID second\n FACET NORMAL 0 0 1 OUTER LOOP VERTEX 1 0 0 VERTEX 1.0 1e0 0 VERTEX 0 +1 0 ENDLOOP ENDFACET\n"
+      "ENDSOLID\n";
+  const ImportedMesh m = import_mesh(write_text("two_solids.stl", text));
+  ASSERT_EQ(m.mesh.vertex_count(), 4u);
+  EXPECT_EQ(m.mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2}));
+  bool merged = false;
+  for (const std::string& n : m.notices) merged = merged || n.find("merged 2 solids") != std::string::npos;
+  EXPECT_TRUE(merged);
+}
+
+TEST(ImportStl, EmptyFilesHaveANotice) {
+  const ImportedMesh b = import_mesh(write_bytes("empty.stl", binary_stl({})));
+  EXPECT_EQ(b.mesh.triangle_count(), 0u);
+  ASSERT_FALSE(b.notices.empty());
+  EXPECT_NE(b.notices.back().find("no triangles"), std::string::npos);
+  const ImportedMesh a = import_mesh(write_text("empty_ascii.stl", "solid nothing\nendsolid nothing\n"));
+  EXPECT_EQ(a.mesh.triangle_count(), 0u);
+}
+
+TEST(ImportStl, BinaryErrors) {
+  std::vector<uint8_t> b = binary_stl(kTwo);
+  b.pop_back();
+  EXPECT_IMPORT_ERROR(write_bytes("short.stl", b), ErrorCode::VolumeData, "declares 2 triangles", "84 + 50 x 2 = 184 bytes",
+                   "has 183");
+  EXPECT_IMPORT_ERROR(write_bytes("tiny.stl", std::vector<uint8_t>(10, 1)), ErrorCode::VolumeFormat, "10 bytes", "neither ASCII STL");
+  std::vector<float> nan = kTwo;
+  nan[13] = std::nanf("");
+  EXPECT_IMPORT_ERROR(write_bytes("nan.stl", binary_stl(nan)), ErrorCode::VolumeData, "triangle 2", "corner 2", "not finite");
+  std::vector<float> inf = kTwo;
+  inf[0] = INFINITY;
+  EXPECT_IMPORT_ERROR(write_bytes("inf.stl", binary_stl(inf)), ErrorCode::VolumeData, "triangle 1", "corner 1");
+}
+
+TEST(ImportStl, AsciiErrorsNameTheLine) {
+  const std::string facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  EXPECT_IMPORT_ERROR(write_text("no_outer.stl", "solid x\nfacet normal 0 0 1\nloop\n"), ErrorCode::VolumeData, "line 3",
+                   "expected 'outer'", "'loop'");
+  EXPECT_IMPORT_ERROR(write_text("bad_number.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 zero 0\n"),
+                   ErrorCode::VolumeData, "line 4", "expected a number", "'zero'");
+  EXPECT_IMPORT_ERROR(write_text("quad.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                                     "vertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n"),
+                   ErrorCode::VolumeData, "line 7", "more than 3 vertices");
+  EXPECT_IMPORT_ERROR(write_text("open_facet.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"),
+                   ErrorCode::VolumeData, "ends where 'vertex' was expected");
+  EXPECT_IMPORT_ERROR(write_text("open_solid.stl", "solid x\n" + facet), ErrorCode::VolumeData, "ends inside a solid");
+  EXPECT_IMPORT_ERROR(write_text("junk.stl", "solid x\n" + facet + "endsolid x\nfacet\n"), ErrorCode::VolumeData, "line 10",
+                   "expected 'solid'");
+  EXPECT_IMPORT_ERROR(write_text("big.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e39 0 0\n"),
+                   ErrorCode::VolumeData, "line 5", "not a finite float32");
+  EXPECT_IMPORT_ERROR(write_text("endloop.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                                        "vertex 0 1 0\nendfacet\n"),
+                   ErrorCode::VolumeData, "line 7", "expected 'endloop'");
 }
 
 // ---- OBJ ----------------------------------------------------------------------

@@ -11,6 +11,7 @@
 // small readers below (OBJ, the VRML97 that vtkVRMLExporter writes, glTF with
 // data URIs), which check it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -19,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -28,6 +30,7 @@
 #include <vector>
 
 #include "codec/codelist.h"
+#include "isc/convert/mesh_export.h"
 #include "isc/convert/mesh_import.h"
 #include "isc/convert/mesh_to_isc.h"
 #include "isc/isc.h"
@@ -513,14 +516,29 @@ isc::Volume worked_example() {  // spec §13
   return v;
 }
 
-void expect_roundtrip(const isc::Volume& vol, double iso, int m) {
+// The decoded mesh, transcoded on the volume's grid, gives the same crossings
+// and the same mesh bit for bit. With `via` (a mesh file name such as
+// "x.stl"), the mesh goes through that file first: written by the exporter,
+// read back by import_mesh.
+void expect_roundtrip(const isc::Volume& vol, double iso, int m, const std::string& via = "") {
   isc::EncodeOptions eo;
   eo.isovalues = {iso};
   eo.tbits = m;
   isc::File ref = isc::encode(vol, eo);
+  const isc::Mesh decoded = isc::decode(ref, 0);
   ImportedMesh in;
-  in.mesh = isc::decode(ref, 0);
+  in.mesh = decoded;
   in.source = "decoded";
+  if (!via.empty()) {
+    const std::string path =
+        (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + via)).string();
+    isc::convert::ExportOptions o;
+    o.overwrite = true;
+    isc::convert::export_meshes({{"surface", &decoded}}, path, o);
+    in = isc::convert::import_mesh(path);
+    std::filesystem::remove(path);
+    EXPECT_EQ(in.mesh.vertex_count(), decoded.vertex_count()) << via << ": one vertex per crossed edge";
+  }
   ToIscOptions opt;
   opt.tbits = m;
   opt.grid = isc::convert::detail::grid_hint_of(vol);
@@ -535,8 +553,8 @@ void expect_roundtrip(const isc::Volume& vol, double iso, int m) {
   EXPECT_EQ(rep.topology_differences, 0u);
   EXPECT_EQ(rep.merged_vertices, 0u);
   isc::Mesh again = isc::decode(*f, 0);
-  EXPECT_EQ(again.positions, in.mesh.positions);
-  EXPECT_EQ(again.triangles, in.mesh.triangles);
+  EXPECT_EQ(again.positions, decoded.positions);
+  EXPECT_EQ(again.triangles, decoded.triangles);
 }
 
 TEST(Transcode, WorkedExampleRoundTrip) { expect_roundtrip(worked_example(), 100, 4); }
@@ -546,6 +564,18 @@ TEST(Transcode, RealVolumeRoundTrip) {
   if (!exists(p)) GTEST_SKIP() << p << " is absent";
   isc::Volume v = isc::read_volume(p);
   for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m);
+}
+
+// Through binary STL (a triangle soup: the reader welds the corners back).
+TEST(Transcode, StlRoundTrip) {
+  for (int m : {4, 8, 12}) {
+    SCOPED_TRACE("m = " + std::to_string(m));
+    expect_roundtrip(worked_example(), 100, m, "isc_transcode_roundtrip.stl");
+  }
+  const std::string p = std::string(ISC_SHARED_DATA) + "/fuel.nii.gz";
+  if (!exists(p)) GTEST_SKIP() << p << " is absent";
+  isc::Volume v = isc::read_volume(p);
+  for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m, "isc_transcode_roundtrip.stl");
 }
 
 TEST(Transcode, InferredGridOfDecodedMesh) {
