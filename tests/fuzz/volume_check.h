@@ -36,6 +36,24 @@ inline void check_volume(const char* target, const isc::Volume& v) {
   }
 }
 
+// The body of a single-file volume reader target: the input is written to a
+// scratch file named `name` (readers take a path), or `gz_name` when it starts
+// with the gzip magic and the reader inflates such files; then it must either
+// throw isc::Error or give a consistent volume.
+inline int fuzz_volume_file(const char* target, const uint8_t* data, size_t size, const char* name,
+                            const char* gz_name = nullptr) {
+  const bool gz = gz_name != nullptr && size >= 2 && data[0] == 0x1f && data[1] == 0x8b;
+  const std::string path = write_scratch(gz ? gz_name : name, data, size);
+  isc::Volume v;
+  try {
+    v = isc::read_volume(path);
+  } catch (const isc::Error&) {
+    return 0;
+  }
+  check_volume(target, v);
+  return 0;
+}
+
 }  // namespace isc_fuzz
 
 #endif
