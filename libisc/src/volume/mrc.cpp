@@ -45,30 +45,8 @@ enum : size_t {
 constexpr int32_t kImodMagic = 1146047817;
 constexpr double kPi = 3.14159265358979323846;
 
-struct Header {
-  uint8_t b[kHeaderSize];
-  bool swap = false;
-  int32_t i32(size_t off) const {
-    uint8_t t[4] = {b[off], b[off + 1], b[off + 2], b[off + 3]};
-    if (swap) swap_bytes(t, 1, 4);
-    int32_t v;
-    std::memcpy(&v, t, 4);
-    return v;
-  }
-  double f32(size_t off) const {
-    uint8_t t[4] = {b[off], b[off + 1], b[off + 2], b[off + 3]};
-    if (swap) swap_bytes(t, 1, 4);
-    float v;
-    std::memcpy(&v, t, 4);
-    return double(v);
-  }
-};
+using Header = BinaryHeader<kHeaderSize>;
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 [[noreturn]] void bad_field(const std::string& file, const std::string& field, size_t offset, const std::string& value,
                             const std::string& rule) {
@@ -206,26 +184,26 @@ Volume read_mrc(const std::string& path) {
   for (int a = 0; a < 3; ++a) {
     len[a] = h.f32(kCella + size_t(4 * a));
     if (!std::isfinite(len[a]) || len[a] < 0) {
-      bad_field(path, kCellaNames[a], kCella + size_t(4 * a), num(len[a]), "is not a finite length >= 0 (angstroms)");
+      bad_field(path, kCellaNames[a], kCella + size_t(4 * a), format_number(len[a]), "is not a finite length >= 0 (angstroms)");
     }
     if (len[a] == 0) cell_known = false;
     ang[a] = h.f32(kCellb + size_t(4 * a));
-    if (!std::isfinite(ang[a])) bad_field(path, kCellbNames[a], kCellb + size_t(4 * a), num(ang[a]), "is not finite");
+    if (!std::isfinite(ang[a])) bad_field(path, kCellbNames[a], kCellb + size_t(4 * a), format_number(ang[a]), "is not finite");
   }
   if (ang[0] == 0 && ang[1] == 0 && ang[2] == 0) ang[0] = ang[1] = ang[2] = 90;  // unset: orthogonal
   double O[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // fractional -> Cartesian
   if (cell_known) {
     for (int a = 0; a < 3; ++a) {
       if (!(ang[a] > 0 && ang[a] < 180)) {
-        bad_field(path, kCellbNames[a], kCellb + size_t(4 * a), num(ang[a]), "is not an angle in (0, 180) degrees");
+        bad_field(path, kCellbNames[a], kCellb + size_t(4 * a), format_number(ang[a]), "is not an angle in (0, 180) degrees");
       }
     }
     const double ca = cos_deg(ang[0]), cb = cos_deg(ang[1]), cg = cos_deg(ang[2]), sg = sin_deg(ang[2]);
     const double vol2 = 1 - ca * ca - cb * cb - cg * cg + 2 * ca * cb * cg;
     if (!(vol2 > 1e-12)) {
       fail(ErrorCode::VolumeHeader, path,
-           "header fields CELLB (byte " + std::to_string(kCellb) + ") = " + num(ang[0]) + ", " + num(ang[1]) + ", " +
-               num(ang[2]) + " degrees do not form a unit cell of positive volume",
+           "header fields CELLB (byte " + std::to_string(kCellb) + ") = " + format_number(ang[0]) + ", " + format_number(ang[1]) + ", " +
+               format_number(ang[2]) + " degrees do not form a unit cell of positive volume",
            int64_t(kCellb));
     }
     // The crystallographic convention: a along x, b in the xy plane.
@@ -247,7 +225,7 @@ Volume read_mrc(const std::string& path) {
   static const char* const kOriginNames[3] = {"ORIGIN.X", "ORIGIN.Y", "ORIGIN.Z"};
   for (int a = 0; a < 3; ++a) {
     origin[a] = h.f32(kOrigin + size_t(4 * a));
-    if (!std::isfinite(origin[a])) bad_field(path, kOriginNames[a], kOrigin + size_t(4 * a), num(origin[a]), "is not finite");
+    if (!std::isfinite(origin[a])) bad_field(path, kOriginNames[a], kOrigin + size_t(4 * a), format_number(origin[a]), "is not finite");
   }
   if (origin[0] != 0 || origin[1] != 0 || origin[2] != 0) {
     for (int r = 0; r < 3; ++r) vol.affine.m[r][3] = origin[r];
@@ -262,12 +240,7 @@ Volume read_mrc(const std::string& path) {
     const int32_t nlabl = h.i32(kNlabl);
     std::string d;
     for (int l = 0; l < 10 && l < nlabl; ++l) {
-      std::string s;
-      for (size_t i = 0; i < 80 && h.b[kLabel + 80 * size_t(l) + i] != 0; ++i) {
-        const uint8_t c = h.b[kLabel + 80 * size_t(l) + i];
-        s += (c >= 0x20 && c < 0x7f) ? char(c) : '?';
-      }
-      s = trim(s);
+      const std::string s = h.text(kLabel + 80 * size_t(l), 80);
       if (!s.empty()) d += (d.empty() ? "" : "; ") + s;
     }
     vol.description = d;

@@ -15,31 +15,7 @@ namespace {
 
 constexpr size_t kHeaderSize = 348;
 
-struct Header {
-  uint8_t b[kHeaderSize];
-  bool swap = false;
-  int16_t i16(size_t off) const {
-    uint8_t t[2] = {b[off], b[off + 1]};
-    if (swap) std::swap(t[0], t[1]);
-    int16_t v;
-    std::memcpy(&v, t, 2);
-    return v;
-  }
-  int32_t i32(size_t off) const {
-    uint8_t t[4] = {b[off], b[off + 1], b[off + 2], b[off + 3]};
-    if (swap) swap_bytes(t, 1, 4);
-    int32_t v;
-    std::memcpy(&v, t, 4);
-    return v;
-  }
-  double f32(size_t off) const {
-    uint8_t t[4] = {b[off], b[off + 1], b[off + 2], b[off + 3]};
-    if (swap) swap_bytes(t, 1, 4);
-    float v;
-    std::memcpy(&v, t, 4);
-    return double(v);
-  }
-};
+using Header = BinaryHeader<kHeaderSize>;
 
 // Field offsets in the 348-byte header.
 enum : size_t {
@@ -62,11 +38,6 @@ bool type_of_datatype(int dt, VoxelType* t) {
   }
 }
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 [[noreturn]] void bad_field(const std::string& file, const std::string& field, const std::string& value,
                             const std::string& rule) {
@@ -83,7 +54,7 @@ Affine affine_from_header(const Header& h, const std::string& file) {
       for (int c = 0; c < 4; ++c) {
         const double v = h.f32(kSrowX + size_t(16 * r + 4 * c));
         if (!std::isfinite(v)) {
-          bad_field(file, std::string(names[r]) + "[" + std::to_string(c) + "]", num(v),
+          bad_field(file, std::string(names[r]) + "[" + std::to_string(c) + "]", format_number(v),
                     "is not finite (sform_code = " + std::to_string(sform_code) + ")");
         }
         a.m[r][c] = v;
@@ -108,7 +79,7 @@ Affine affine_from_header(const Header& h, const std::string& file) {
     for (int i = 0; i < 6; ++i) {
       q[i] = h.f32(kQuaternB + size_t(4 * i));
       if (!std::isfinite(q[i])) {
-        bad_field(file, names[i], num(q[i]), "is not finite (qform_code = " + std::to_string(qform_code) + ")");
+        bad_field(file, names[i], format_number(q[i]), "is not finite (qform_code = " + std::to_string(qform_code) + ")");
       }
     }
     double b = q[0], c = q[1], dd = q[2], qa = 1.0 - (b * b + c * c + dd * dd);
@@ -217,7 +188,7 @@ Volume read_nifti(const std::string& path) {
   const double min_offset = pair ? 0.0 : double(kHeaderSize);
   if (!std::isfinite(vox_offset) || vox_offset != std::floor(vox_offset) || vox_offset < min_offset ||
       vox_offset > 4294967296.0) {
-    bad_field(path, "vox_offset", num(vox_offset),
+    bad_field(path, "vox_offset", format_number(vox_offset),
               std::string("is not an integer in ") + (pair ? "0" : "348") + "..2^32");
   }
   const uint64_t offset = uint64_t(vox_offset);
@@ -237,14 +208,7 @@ Volume read_nifti(const std::string& path) {
     case 3: vol.units = "um"; break;
     default: break;
   }
-  {
-    std::string d;
-    for (size_t i = 0; i < 80 && h.b[kDescrip + i] != 0; ++i) {
-      const uint8_t c = h.b[kDescrip + i];
-      d += (c >= 0x20 && c < 0x7f) ? char(c) : '?';
-    }
-    vol.description = trim(d);  // free text, not a modality
-  }
+  vol.description = h.text(kDescrip, 80);  // free text, not a modality
   vol.source = path;
   vol.format = "nifti";
 

@@ -67,6 +67,12 @@ void HeaderedFile::read_data(uint64_t offset, uint64_t nbytes, const std::functi
   }
 }
 
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
 uint64_t max_inflated_size(uint64_t compressed_bytes) {
   if (compressed_bytes > (UINT64_MAX - 4096) / kMaxDeflateRatio) return UINT64_MAX;
   return compressed_bytes * kMaxDeflateRatio + 4096;

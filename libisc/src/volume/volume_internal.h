@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <string>
@@ -129,6 +130,7 @@ void read_plain_data(InputFile& file, uint64_t offset, uint64_t nbytes, const st
                      const std::string& layout);
 
 bool host_is_little_endian();
+
 // Reverses the bytes of each of `count` elements of `elem_size` bytes.
 void swap_bytes(uint8_t* data, size_t count, size_t elem_size);
 // Converts vol.data from `file_order` to host order.
@@ -156,6 +158,41 @@ bool base64_decode(std::string_view s, std::vector<uint8_t>* out, size_t* bad_po
 
 // Label for a data file named by header `header_path`.
 std::string data_file_label(const std::string& header_path, const std::string& data_path);
+
+// A fixed-size binary header (NIfTI-1, MRC) with its fields read in the
+// file's byte order: `swap` when it is not the host's.
+template <size_t N>
+struct BinaryHeader {
+  uint8_t b[N];
+  bool swap = false;
+  int16_t i16(size_t off) const { return field<int16_t>(off); }
+  int32_t i32(size_t off) const { return field<int32_t>(off); }
+  double f32(size_t off) const { return double(field<float>(off)); }
+  // Text of at most `max` bytes at `off`, up to a NUL; bytes outside
+  // printable ASCII become '?', and the result is trimmed.
+  std::string text(size_t off, size_t max) const {
+    std::string s;
+    for (size_t i = 0; i < max && off + i < N && b[off + i] != 0; ++i) {
+      const uint8_t c = b[off + i];
+      s += (c >= 0x20 && c < 0x7f) ? char(c) : '?';
+    }
+    return trim(s);
+  }
+
+ private:
+  template <class T>
+  T field(size_t off) const {
+    uint8_t t[sizeof(T)];
+    std::memcpy(t, b + off, sizeof(T));
+    if (swap) swap_bytes(t, 1, sizeof(T));
+    T v;
+    std::memcpy(&v, t, sizeof(T));
+    return v;
+  }
+};
+
+// A number as %.9g (every float32 and most doubles read back the same), for messages.
+std::string format_number(double v);
 
 // The readers.
 Volume read_nifti(const std::string& path);
