@@ -70,21 +70,23 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(conformance.run.isc_obj conformance.run.isc_ply conformance.run.reference PROPERTIES
                        LABELS "cli;conformance" TIMEOUT 600 PROCESSORS 2
                        PASS_REGULAR_EXPRESSION "[0-9]+ of [0-9]+ vectors passed \\([0-9]+ valid, [0-9]+ invalid\\), 0 failed")
-  # The MRC2014/CCP4 reader against mrcfile (maps it writes) and gemmi (unit
-  # cells, and its placement of two real maps of python3-griddataformats).
-  add_test(NAME volume.mrc.third_party
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_mrc.py $<TARGET_FILE:isc_cli>
-                   ${CMAKE_CURRENT_BINARY_DIR}/mrc)
-  set_tests_properties(volume.mrc.third_party PROPERTIES LABELS "cli;volume" TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* MRC/CCP4 maps checked against mrcfile and gemmi, 0 failed"
-                       SKIP_REGULAR_EXPRESSION "SKIPPED:")
-  # The Gaussian cube reader against ASE (cube files it writes, read back by it).
-  add_test(NAME volume.cube.third_party
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_cube.py $<TARGET_FILE:isc_cli>
-                   ${CMAKE_CURRENT_BINARY_DIR}/cube)
-  set_tests_properties(volume.cube.third_party PROPERTIES LABELS "cli;volume" TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* cube files checked against ASE, 0 failed"
-                       SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  # Volume readers against third-party tools (tests/cli/check_<format>.py ISC
+  # WORK_DIR; "SKIPPED: ..." without the tools' Python packages):
+  #   mrc   mrcfile (maps it writes) and gemmi (unit cells, and its placement
+  #         of two real maps of python3-griddataformats);
+  #   cube  ASE (cube files it writes, read back by it).
+  foreach(check IN ITEMS "mrc|MRC/CCP4 maps checked against mrcfile and gemmi"
+                         "cube|cube files checked against ASE")
+    string(REPLACE "|" ";" fields "${check}")
+    list(GET fields 0 format)
+    list(GET fields 1 summary)
+    add_test(NAME volume.${format}.third_party
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_${format}.py $<TARGET_FILE:isc_cli>
+                     ${CMAKE_CURRENT_BINARY_DIR}/${format})
+    set_tests_properties(volume.${format}.third_party PROPERTIES LABELS "cli;volume" TIMEOUT 300
+                         PASS_REGULAR_EXPRESSION "[1-9][0-9]* ${summary}, 0 failed"
+                         SKIP_REGULAR_EXPRESSION "SKIPPED:")
+  endforeach()
   # The normative pseudocode of spec §6.4 itself, run over the codec-2 vectors
   # and compared with the reference decoder.
   add_test(NAME spec.pseudocode.codec2

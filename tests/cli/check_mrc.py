@@ -31,7 +31,6 @@ import gzip
 import json
 import os
 import shutil
-import subprocess
 import sys
 
 try:
@@ -42,7 +41,7 @@ except ImportError as e:  # pragma: no cover
     print("SKIPPED: %s (Debian: python3-mrcfile python3-gemmi python3-numpy)" % e)
     sys.exit(0)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from volume_checks import vertices_on_crossed_edges  # noqa: E402
+from volume_checks import run_isc, vertices_on_crossed_edges  # noqa: E402
 
 ISC, WORK = sys.argv[1], sys.argv[2]
 os.makedirs(WORK, exist_ok=True)
@@ -57,10 +56,7 @@ def fail(name, what):
 
 
 def run(*args):
-    r = subprocess.run([ISC] + list(args), capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError("isc %s: exit %d: %s" % (" ".join(args), r.returncode, r.stderr.strip()))
-    return r.stdout
+    return run_isc(ISC, *args)
 
 
 def header_values(path):

@@ -5,11 +5,16 @@ import subprocess
 import numpy as np
 
 
-def decoded_vertices(isc_cli, isc_path, obj_path):
-    r = subprocess.run([isc_cli, "decode", isc_path, "-o", obj_path, "--force", "--quiet"], capture_output=True,
-                       text=True)
+def run_isc(isc_cli, *args):
+    """The isc tool's standard output; an exception naming the command when it fails."""
+    r = subprocess.run([isc_cli] + list(args), capture_output=True, text=True)
     if r.returncode != 0:
-        raise RuntimeError("isc decode %s: exit %d: %s" % (isc_path, r.returncode, r.stderr.strip()))
+        raise RuntimeError("isc %s: exit %d: %s" % (" ".join(args), r.returncode, r.stderr.strip()))
+    return r.stdout
+
+
+def decoded_vertices(isc_cli, isc_path, obj_path):
+    run_isc(isc_cli, "decode", isc_path, "-o", obj_path, "--force", "--quiet")
     return np.array([[float(x) for x in line.split()[1:4]] for line in open(obj_path) if line.startswith("v ")])
 
 
