@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <type_traits>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 
 #include "volume/volume_internal.h"
@@ -198,12 +199,15 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
   if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) return read_nrrd(path);
   if (ends_with(path, ".mhd") || ends_with(path, ".mha")) return read_metaimage(path);
   if (ends_with(path, ".vti")) return read_vti(path);
-  for (const char* ext : {".cube", ".cub"}) {
-    if (ends_with(to_lower(path), ext) || ends_with(to_lower(path), std::string(ext) + ".gz")) return read_cube(path);
-  }
-  for (const char* ext : {".mrc", ".mrcs", ".map", ".ccp4", ".rec"}) {
-    if (ends_with(to_lower(path), ext) || ends_with(to_lower(path), std::string(ext) + ".gz")) return read_mrc(path);
-  }
+  // Formats named in any case, each also gzip-compressed (.gz).
+  const std::string lower = to_lower(path);
+  const auto named = [&](std::initializer_list<const char*> exts) {
+    for (const char* ext : exts)
+      if (ends_with(lower, ext) || ends_with(lower, std::string(ext) + ".gz")) return true;
+    return false;
+  };
+  if (named({".cube", ".cub"})) return read_cube(path);
+  if (named({".mrc", ".mrcs", ".map", ".ccp4", ".rec"})) return read_mrc(path);
   switch (sniff(path)) {
     case Sniffed::Nifti: return read_nifti(path);
     case Sniffed::Nrrd: return read_nrrd(path);
@@ -215,8 +219,7 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
   fail(ErrorCode::VolumeFormat, path,
        "unknown volume format: the extension is none of .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mhd, .mha, "
        ".vti, .mrc, .mrcs, .map, .ccp4, .rec, .cube, .cub (each MRC and cube one also .gz) and the contents match "
-       "none of them (use a "
-       "raw layout to read raw voxels)");
+       "none of them (use a raw layout to read raw voxels)");
 }
 
 }  // namespace isc
