@@ -1795,6 +1795,207 @@ TEST_F(VolumeReaders, CubeErrors) {
                       ErrorCode::VolumeData, "huge.cube", "8000000000 values", "bytes of text can hold");
 }
 
+// ================================================================ VTK legacy
+
+// A legacy VTK file: the three lines, then `body` (DATASET ... and the data).
+std::string vtk_file(const std::string& mode, const std::string& body) {
+  return "# vtk DataFile Version 3.0\n  a title  \n" + mode + "\n" + body;
+}
+
+// value(i, j, k) = i + 10 j + 100 k on 4 x 3 x 2 points, as text.
+std::string vtk_ascii_values() {
+  std::string v;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 4; ++i) v += std::to_string(i + 10 * j + 100 * k) + (i == 3 ? "\n" : " ");
+  return v;
+}
+
+// The same values as big-endian int16.
+std::string vtk_binary_shorts() {
+  std::string v;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 4; ++i) {
+        const int x = i + 10 * j + 100 * k;
+        v += char(x >> 8);
+        v += char(x & 0xff);
+      }
+  return v;
+}
+
+void expect_vtk_values(const Volume& vol) {
+  ASSERT_EQ(vol.dims, (std::array<uint32_t, 3>{4, 3, 2}));
+  for (uint32_t k = 0; k < 2; ++k)
+    for (uint32_t j = 0; j < 3; ++j)
+      for (uint32_t i = 0; i < 4; ++i) EXPECT_EQ(vol.value(i + 4 * (j + 3 * k)), double(i + 10 * j + 100 * k));
+}
+
+const char* const kVtkGeometry = "DATASET STRUCTURED_POINTS\nDIMENSIONS 4 3 2\nSPACING 0.5 2 -1.5\nORIGIN 1 -2 3.25\n";
+
+TEST_F(VolumeReaders, VtkLegacyStructuredPoints) {
+  const double want[3][4] = {{0.5, 0, 0, 1}, {0, 2, 0, -2}, {0, 0, -1.5, 3.25}};
+  // ASCII, float scalars.
+  const std::string ascii = vtk_file("ASCII", std::string(kVtkGeometry) +
+                                                  "POINT_DATA 24\nSCALARS density float 1\nLOOKUP_TABLE default\n" +
+                                                  vtk_ascii_values());
+  const Volume a = isc::read_volume(write("a.vtk", ascii));
+  EXPECT_EQ(a.format, "vtk");
+  EXPECT_EQ(a.type, VoxelType::F32);
+  expect_vtk_values(a);
+  expect_affine(a.affine, want, 0);
+  EXPECT_EQ(a.description, "a title; array 'density'");
+  // BINARY big-endian int16; keywords in lower case, ORIGIN before the older ASPECT_RATIO.
+  const std::string binary = vtk_file("BINARY",
+                                      "dataset structured_points\norigin 1 -2 3.25\ndimensions 4 3 2\n"
+                                      "aspect_ratio 0.5 2 -1.5\npoint_data 24\nscalars ct short\nlookup_table default\n" +
+                                          vtk_binary_shorts() + "\n");
+  const Volume b = isc::read_volume(write("b.vtk", binary));
+  EXPECT_EQ(b.type, VoxelType::I16);
+  expect_vtk_values(b);
+  expect_affine(b.affine, want, 0);
+  // The same bytes gzip-compressed (.vtk.gz), and recognised by content under another name.
+  EXPECT_EQ(isc::read_volume(write("b.vtk.gz", gzip(Bytes(binary.begin(), binary.end())))).data, b.data);
+  EXPECT_EQ(isc::read_volume(write("b.data", binary)).data, b.data);
+}
+
+TEST_F(VolumeReaders, VtkLegacyArraySelectionAndSkipping) {
+  // CELL_DATA first (6 cells: a lookup table, colour scalars, int scalars),
+  // then POINT_DATA with 3-component SCALARS, TENSORS and METADATA; the volume
+  // is the first one-component FIELD array, after a NULL_ARRAY and a 2-component one.
+  std::string ascii_body = std::string(kVtkGeometry) +
+                           "FIELD FieldData 1\nTIME 1 1 double\n0.5\n"
+                           "CELL_DATA 6\nLOOKUP_TABLE cmap 2\n0 0 0 1 1 1 1 1\n"
+                           "COLOR_SCALARS rgb 3\n0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n"
+                           "SCALARS cells int\nLOOKUP_TABLE default\n1 2 3 4 5 6\n"
+                           "POINT_DATA 24\nSCALARS color unsigned_char 3\nLOOKUP_TABLE default\n";
+  for (int p = 0; p < 72; ++p) ascii_body += "7 ";
+  ascii_body += "\nMETADATA\nINFORMATION 1\nNAME L2_NORM_RANGE LOCATION vtkDataArray\nDATA 2 0 1\n\nTENSORS stress double\n";
+  for (int p = 0; p < 24 * 9; ++p) ascii_body += "0.5 ";
+  ascii_body += "\nFIELD FieldData 3\nNULL_ARRAY\npair 2 24 float\n";
+  for (int p = 0; p < 48; ++p) ascii_body += "1.5 ";
+  ascii_body += "\nMETADATA\nCOMPONENT_NAMES\na\nb\n\nlevel 1 24 unsigned_short\n" + vtk_ascii_values();
+  const Volume a = isc::read_volume(write("sel.vtk", vtk_file("ASCII", ascii_body)));
+  EXPECT_EQ(a.type, VoxelType::U16);
+  expect_vtk_values(a);
+  EXPECT_EQ(a.description, "a title; array 'level'");
+
+  // BINARY: cell bits and strings of each length prefix are skipped; the
+  // volume is a 64-bit FIELD array, read as int32.
+  std::string bin = std::string(kVtkGeometry) + "CELL_DATA 6\nFIELD FieldData 2\nflags 1 6 bit\n";
+  bin += char(0xA8);  // 6 bits, most significant first
+  bin += "\nnames 1 3 string\n";
+  bin += char(0xC0 | 2);
+  bin += "ab";
+  bin += char(0x80);
+  bin += char(70);  // a two-byte prefix: 70 bytes
+  bin += std::string(70, 'x');
+  bin += char(0xC0);  // an empty string
+  bin += "\nPOINT_DATA 24\nFIELD FieldData 1\nlabels 1 24 vtktypeint64\n";
+  std::string int64s;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 4; ++i) {
+        const int64_t x = i + 10 * j + 100 * k;
+        for (int b = 7; b >= 0; --b) int64s += char((uint64_t(x) >> (8 * b)) & 0xff);
+      }
+  const Volume b = isc::read_volume(write("sel64.vtk", vtk_file("BINARY", bin + int64s + "\n")));
+  EXPECT_EQ(b.type, VoxelType::I32);
+  expect_vtk_values(b);
+
+  // A bit array as the scalars: unsigned 0/1.
+  std::string bits = std::string(kVtkGeometry) + "POINT_DATA 24\nSCALARS mask bit\nLOOKUP_TABLE default\n";
+  bits += char(0x80);
+  bits += char(0x01);
+  bits += char(0x00);
+  const Volume m = isc::read_volume(write("mask.vtk", vtk_file("BINARY", bits)));
+  EXPECT_EQ(m.type, VoxelType::U8);
+  for (size_t p = 0; p < 24; ++p) EXPECT_EQ(m.value(p), (p == 0 || p == 15) ? 1.0 : 0.0) << p;
+}
+
+TEST_F(VolumeReaders, VtkLegacyRectilinearGrid) {
+  const std::string pd = "POINT_DATA 24\nSCALARS v short\nLOOKUP_TABLE default\n" + vtk_ascii_values();
+  const Volume r = isc::read_volume(write(
+      "rect.vtk", vtk_file("ASCII", "DATASET RECTILINEAR_GRID\nDIMENSIONS 4 3 2\nX_COORDINATES 4 float\n"
+                                    "-1 -0.9 -0.8 -0.7\nY_COORDINATES 3 double\n2 2.25 2.5\nZ_COORDINATES 2 int\n5 8\n" +
+                                        pd)));
+  expect_vtk_values(r);
+  EXPECT_NEAR(r.affine.m[0][0], 0.1, 1e-7);
+  EXPECT_EQ(r.affine.m[0][3], double(-1.0f));
+  const double rest[3] = {0.25, 3, 0};
+  EXPECT_EQ(r.affine.m[1][1], rest[0]);
+  EXPECT_EQ(r.affine.m[2][2], rest[1]);
+  EXPECT_EQ(r.affine.m[1][3], 2.0);
+  EXPECT_EQ(r.affine.m[2][3], 5.0);
+  EXPECT_VOLUME_ERROR(
+      write("uneven.vtk", vtk_file("ASCII", "DATASET RECTILINEAR_GRID\nDIMENSIONS 4 3 2\nX_COORDINATES 4 double\n"
+                                            "0 1 2.5 3\nY_COORDINATES 3 double\n0 1 2\nZ_COORDINATES 2 double\n0 1\n" +
+                                                pd)),
+      ErrorCode::VolumeHeader, "uneven.vtk", "X_COORDINATES are not equally spaced", "coordinate 2 is 2.5");
+  EXPECT_VOLUME_ERROR(
+      write("count.vtk", vtk_file("ASCII", "DATASET RECTILINEAR_GRID\nDIMENSIONS 4 3 2\nX_COORDINATES 3 double\n")),
+      ErrorCode::VolumeHeader, "count.vtk", "X_COORDINATES has 3 values but DIMENSIONS gives 4");
+}
+
+TEST_F(VolumeReaders, VtkLegacyErrors) {
+  const std::string g = kVtkGeometry;
+  const std::string sc = "POINT_DATA 24\nSCALARS v unsigned_char\nLOOKUP_TABLE default\n";
+  EXPECT_VOLUME_ERROR(write("nov.vtk", "# vtk something\n"), ErrorCode::VolumeFormat, "nov.vtk", "line 1",
+                      "not a legacy VTK file");
+  EXPECT_VOLUME_ERROR(write("mode.vtk", vtk_file("TEXT", g)), ErrorCode::VolumeHeader, "mode.vtk", "line 3",
+                      "neither ASCII nor BINARY");
+  EXPECT_VOLUME_ERROR(write("poly.vtk", vtk_file("ASCII", "DATASET POLYDATA\nPOINTS 3 float\n")),
+                      ErrorCode::VolumeHeader, "poly.vtk", "line 4", "'polydata' is a mesh, not a volume");
+  EXPECT_VOLUME_ERROR(write("sgrid.vtk", vtk_file("ASCII", "DATASET STRUCTURED_GRID\n")), ErrorCode::VolumeHeader,
+                      "sgrid.vtk", "is not a regular grid");
+  EXPECT_VOLUME_ERROR(write("key.vtk", vtk_file("ASCII", g + "EXTENT 1 2 3\n")), ErrorCode::VolumeHeader,
+                      "key.vtk", "line 8", "'EXTENT' is not a DATASET structured_points keyword");
+  EXPECT_VOLUME_ERROR(write("dims.vtk", vtk_file("ASCII", "DATASET STRUCTURED_POINTS\nDIMENSIONS 4 0 2\n")),
+                      ErrorCode::VolumeHeader, "dims.vtk", "DIMENSIONS y");
+  EXPECT_VOLUME_ERROR(write("spacing.vtk", vtk_file("ASCII", g + "SPACING 1 nan 1\n")), ErrorCode::VolumeHeader,
+                      "spacing.vtk", "SPACING y", "not a finite number");
+  EXPECT_VOLUME_ERROR(write("zero.vtk", vtk_file("ASCII", g + "SPACING 1 0 1\n" + sc + vtk_ascii_values())),
+                      ErrorCode::VolumeHeader, "zero.vtk", "has a zero");
+  EXPECT_VOLUME_ERROR(write("count.vtk", vtk_file("ASCII", g + "POINT_DATA 25\n")), ErrorCode::VolumeHeader,
+                      "count.vtk", "POINT_DATA 25 differs from the 24 points");
+  EXPECT_VOLUME_ERROR(write("lut.vtk", vtk_file("ASCII", g + "POINT_DATA 24\nSCALARS v float 1\nv 1 2\n")),
+                      ErrorCode::VolumeHeader, "lut.vtk", "is not followed by LOOKUP_TABLE");
+  EXPECT_VOLUME_ERROR(write("type.vtk", vtk_file("ASCII", g + "POINT_DATA 24\nSCALARS v float16\n")),
+                      ErrorCode::VolumeHeader, "type.vtk", "data type 'float16'");
+  EXPECT_VOLUME_ERROR(write("attr.vtk", vtk_file("ASCII", g + "POINT_DATA 24\nWEIGHTS w\n")),
+                      ErrorCode::VolumeHeader, "attr.vtk", "'WEIGHTS' is not a POINT_DATA attribute keyword");
+  std::string zeros;
+  for (int p = 0; p < 72; ++p) zeros += "0 ";
+  EXPECT_VOLUME_ERROR(write("none.vtk", vtk_file("ASCII", g + "POINT_DATA 24\nVECTORS v float\n" + zeros + "\n")),
+                      ErrorCode::VolumeHeader, "none.vtk", "no one-component numeric point array");
+  EXPECT_VOLUME_ERROR(write("nopd.vtk", vtk_file("ASCII", g)), ErrorCode::VolumeHeader, "nopd.vtk",
+                      "ends before POINT_DATA");
+  // Values.
+  std::string v = vtk_ascii_values();
+  EXPECT_VOLUME_ERROR(write("range.vtk", vtk_file("ASCII", g + sc + "300\n" + v)), ErrorCode::VolumeData,
+                      "range.vtk", "value 1 = '300' is outside 0..255", "line 11");
+  const std::string pad(64, ' ');  // enough bytes for 24 values, so the counts are checked value by value
+  EXPECT_VOLUME_ERROR(write("word.vtk", vtk_file("ASCII", g + sc + "1 2 x\n" + pad)), ErrorCode::VolumeData, "word.vtk",
+                      "value 3 = 'x' is not an integer");
+  EXPECT_VOLUME_ERROR(write("few.vtk", vtk_file("ASCII", g + sc + "1 2 3\n" + pad)), ErrorCode::VolumeData, "few.vtk",
+                      "ends after 3 of the 24 values");
+  EXPECT_VOLUME_ERROR(write("trunc.vtk", vtk_file("BINARY", g + "POINT_DATA 24\nSCALARS v short\nLOOKUP_TABLE default\n" +
+                                                                vtk_binary_shorts().substr(0, 40))),
+                      ErrorCode::VolumeData, "trunc.vtk", "more than the rest of the file can hold");
+  std::string i64 = g + "POINT_DATA 24\nFIELD f 1\nbig 1 24 long\n";
+  for (int p = 0; p < 24 * 8; ++p) i64 += char(p == 3 ? 1 : 0);  // value 1 = 2^32
+  EXPECT_VOLUME_ERROR(write("i64.vtk", vtk_file("BINARY", i64)), ErrorCode::VolumeData, "i64.vtk",
+                      "value 1 = 4294967296 does not fit in int32");
+  EXPECT_VOLUME_ERROR(write("str.vtk", vtk_file("BINARY", g + "POINT_DATA 24\nFIELD f 1\ns 1 2 string\n\xC1x\xC9" "ab")),
+                      ErrorCode::VolumeData, "str.vtk", "string 2", "past the end of the file");
+  EXPECT_VOLUME_ERROR(write("skip.vtk", vtk_file("BINARY", g + "CELL_DATA 6\nSCALARS c double\nLOOKUP_TABLE t\n1234")),
+                      ErrorCode::VolumeData, "skip.vtk", "ends within the 48 bytes of CELL_DATA SCALARS 'c'");
+  // A header declaring far more values than the file holds allocates nothing.
+  EXPECT_VOLUME_ERROR(write("huge.vtk", vtk_file("ASCII", "DATASET STRUCTURED_POINTS\nDIMENSIONS 2000 2000 2000\n"
+                                                          "POINT_DATA 8000000000\nSCALARS v float\nLOOKUP_TABLE default\n1\n")),
+                      ErrorCode::VolumeData, "huge.vtk", "declares 8000000000 values");
+}
+
 // ================================================================ raw + dispatch
 
 TEST_F(VolumeReaders, Raw) {

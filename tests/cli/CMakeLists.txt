@@ -74,9 +74,12 @@ if(Python3_Interpreter_FOUND)
   # WORK_DIR; "SKIPPED: ..." without the tools' Python packages):
   #   mrc   mrcfile (maps it writes) and gemmi (unit cells, and its placement
   #         of two real maps of python3-griddataformats);
-  #   cube  ASE (cube files it writes, read back by it).
+  #   cube  ASE (cube files it writes, read back by it);
+  #   vtk   teem (real volumes it writes as legacy VTK, read back by it) and
+  #         VTK (the files of tests/cli/vtk_fixtures, with VTK's readings).
   foreach(check IN ITEMS "mrc|MRC/CCP4 maps checked against mrcfile and gemmi"
-                         "cube|cube files checked against ASE")
+                         "cube|cube files checked against ASE"
+                         "vtk|VTK legacy files checked against teem and VTK")
     string(REPLACE "|" ";" fields "${check}")
     list(GET fields 0 format)
     list(GET fields 1 summary)

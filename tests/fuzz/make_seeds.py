@@ -183,6 +183,28 @@ put("cube", "orbitals.cube", cube("   -2    0.0    0.0    0.0", "    2 0.5 0 0\n
 put("cube", "nval.cube.gz", gzip.compress(cube("    0    0.0    0.0    0.0    2", "    2 0.5 0 0\n    3 0 0.5 0\n"
                                                "    4 0 0 0.5\n", 0, "", vals + vals).encode(), mtime=0))
 
+# ------------------------------------------------------------------ VTK legacy
+
+
+def vtk_legacy(mode, body):
+    return b"# vtk DataFile Version 3.0\nseed\n" + mode + b"\n" + body
+
+
+geom = b"DATASET STRUCTURED_POINTS\nDIMENSIONS 4 3 2\nORIGIN 1 -2 3\nSPACING 0.5 1 2\n"
+ascii_vals = " ".join(str(i * 3 % 17) for i in range(24)).encode() + b"\n"
+put("vtk", "ascii_uchar.vtk", vtk_legacy(b"ASCII", geom + b"POINT_DATA 24\nSCALARS s unsigned_char\nLOOKUP_TABLE default\n"
+                                         + ascii_vals))
+put("vtk", "binary_float_cells.vtk", vtk_legacy(b"BINARY", geom + b"CELL_DATA 6\nSCALARS c int\nLOOKUP_TABLE default\n"
+                                                + struct.pack(">6i", *range(6)) + b"\nPOINT_DATA 24\nSCALARS s float 1\n"
+                                                b"LOOKUP_TABLE default\n" + struct.pack(">24f", *range(24)) + b"\n"))
+put("vtk", "binary_field_int64_strings.vtk", vtk_legacy(
+    b"BINARY", geom + b"POINT_DATA 24\nFIELD FieldData 3\nnames 1 2 string\n\xc2ab\x80\x41" + b"x" * 65
+    + b"\nbits 2 12 bit\n\xa5\x5a\x0f\nMETADATA\nINFORMATION 0\n\nv 1 24 vtktypeint64\n" + struct.pack(">24q", *range(24))
+    + b"\n"))
+put("vtk", "rectilinear_short.vtk.gz", gzip.compress(vtk_legacy(
+    b"ASCII", b"DATASET RECTILINEAR_GRID\nDIMENSIONS 4 3 2\nX_COORDINATES 4 float\n0 0.5 1 1.5\nY_COORDINATES 3 double\n"
+    b"-1 0 1\nZ_COORDINATES 2 int\n3 5\nPOINT_DATA 24\nSCALARS s short\nLOOKUP_TABLE default\n" + ascii_vals), mtime=0))
+
 # ------------------------------------------------------------------ raw
 put("raw", "64", ramp(64, 1))
 put("raw", "200", ramp(200, 1))

@@ -225,6 +225,15 @@ TEST_F(Limits, CubeDeclaringHuge) {
   expect_volume_bounded(write("huge.cube", Bytes(text.begin(), text.end())), "bytes of text can hold");
 }
 
+TEST_F(Limits, VtkLegacyDeclaringHuge) {
+  // 32768 x 32768 x 16 doubles declared in a 150-byte file, plain and gzip: refused before allocating.
+  const std::string text =
+      "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET STRUCTURED_POINTS\nDIMENSIONS 32768 32768 16\n"
+      "POINT_DATA 17179869184\nSCALARS s double\nLOOKUP_TABLE default\n1234";
+  expect_volume_bounded(write("huge.vtk", Bytes(text.begin(), text.end())), "rest of the file can hold");
+  expect_volume_bounded(write("huge.vtk.gz", gzip_bytes(Bytes(text.begin(), text.end()))), "gzip data can hold");
+}
+
 TEST_F(Limits, NrrdDeclaringHugeRaw) {
   expect_volume_bounded(
       write("huge.nrrd", std::string("NRRD0004\ntype: double\ndimension: 3\nsizes: 32768 32768 16\nencoding: raw\nendian: little\n\n") +

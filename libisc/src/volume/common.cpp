@@ -169,13 +169,14 @@ void Volume::value_range(double* lo, double* hi) const {
 namespace {
 
 // Guesses the format of a file whose extension is not recognised.
-enum class Sniffed { Unknown, Nifti, Nrrd, MetaImage, Vti, Mrc };
+enum class Sniffed { Unknown, Nifti, Nrrd, MetaImage, Vti, Mrc, VtkLegacy };
 
 Sniffed sniff(const std::string& path) {
   InputFile f(path);
   const std::vector<uint8_t> head = f.read_prefix(0, 4096);
   const std::string s(head.begin(), head.end());
   if (s.compare(0, 7, "NRRD000") == 0) return Sniffed::Nrrd;
+  if (to_lower(s.substr(0, 22)) == "# vtk datafile version") return Sniffed::VtkLegacy;
   if (head.size() >= 2 && head[0] == 0x1f && head[1] == 0x8b) return Sniffed::Nifti;  // the first gzip reader
   if (head.size() >= 1024 && s.compare(208, 4, "MAP ") == 0) return Sniffed::Mrc;      // MRC2014 / CCP4
   if (head.size() >= 348) {
@@ -207,6 +208,7 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
     return false;
   };
   if (named({".cube", ".cub"})) return read_cube(path);
+  if (named({".vtk"})) return read_vtk_legacy(path);
   if (named({".mrc", ".mrcs", ".map", ".ccp4", ".rec"})) return read_mrc(path);
   switch (sniff(path)) {
     case Sniffed::Nifti: return read_nifti(path);
@@ -214,11 +216,12 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
     case Sniffed::MetaImage: return read_metaimage(path);
     case Sniffed::Vti: return read_vti(path);
     case Sniffed::Mrc: return read_mrc(path);
+    case Sniffed::VtkLegacy: return read_vtk_legacy(path);
     case Sniffed::Unknown: break;
   }
   fail(ErrorCode::VolumeFormat, path,
        "unknown volume format: the extension is none of .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mhd, .mha, "
-       ".vti, .mrc, .mrcs, .map, .ccp4, .rec, .cube, .cub (each MRC and cube one also .gz) and the contents match "
+       ".vti, .vtk, .mrc, .mrcs, .map, .ccp4, .rec, .cube, .cub (each of the last eight also .gz) and the contents match "
        "none of them (use a raw layout to read raw voxels)");
 }
 
