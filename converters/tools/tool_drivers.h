@@ -49,6 +49,7 @@ ToolSpec isc2gltf_spec();
 ToolSpec isc2obj_spec();
 ToolSpec isc2vrml_spec();
 ToolSpec isc2stl_spec();
+ToolSpec isc2vtk_spec();
 ImportToolSpec obj2isc_spec();
 ImportToolSpec gltf2isc_spec();
 ImportToolSpec vrml2isc_spec();

@@ -27,6 +27,10 @@ ToolSpec isc2stl_spec() {
   return {"isc2stl", "isc2stl: write the isosurfaces of an .isc file as binary STL (3D printing)", {ExportFormat::Stl},
           "Output .stl", /*embed_option=*/false, /*opacity_option=*/false, /*up_option=*/false};
 }
+ToolSpec isc2vtk_spec() {
+  return {"isc2vtk", "isc2vtk: write the isosurfaces of an .isc file as VTK legacy polydata (3D Slicer, ParaView)",
+          {ExportFormat::Vtk}, "Output .vtk", /*embed_option=*/false, /*opacity_option=*/false, /*up_option=*/false};
+}
 ImportToolSpec obj2isc_spec() {
   return {"obj2isc", "obj2isc: convert a Wavefront OBJ mesh into an .isc file", {".obj"}, "Input .obj file"};
 }
@@ -51,7 +55,8 @@ int run_convert(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string e = ext(argv[i]);
     const bool file =
-        e == ".isc" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".wrl" || e == ".vrml" || e == ".stl";
+        e == ".isc" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".wrl" || e == ".vrml" || e == ".stl" ||
+                      e == ".vtk";
     if (argv[i][0] != '-' && file) pos.push_back(argv[i]);
   }
   if (pos.size() >= 2) {
@@ -61,6 +66,7 @@ int run_convert(int argc, char** argv) {
       if (out == ".obj") return run_export_tool(argc, argv, isc2obj_spec());
       if (out == ".wrl") return run_export_tool(argc, argv, isc2vrml_spec());
       if (out == ".stl") return run_export_tool(argc, argv, isc2stl_spec());
+      if (out == ".vtk") return run_export_tool(argc, argv, isc2vtk_spec());
     } else if (out == ".isc") {
       if (in == ".obj") return run_import_tool(argc, argv, obj2isc_spec());
       if (in == ".gltf" || in == ".glb") return run_import_tool(argc, argv, gltf2isc_spec());
@@ -69,8 +75,9 @@ int run_convert(int argc, char** argv) {
     }
   }
   std::fprintf(stderr,
-               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj, .wrl/.vrml or .stl\n"
-               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl|.stl [--normals] [--scale S] [--surface N] [--opacity A]\n"
+               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj, .wrl/.vrml, .stl or\n"
+               "  (output) .vtk\n"
+               "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl|.stl|.vtk [--normals] [--scale S] [--surface N] [--opacity A]\n"
                "      [--z-up] [--force]\n"
                "  isc convert IN.obj|.gltf|.glb|.wrl|.stl OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
                "      [--force]\n");

@@ -1,4 +1,4 @@
-// isc decode: .isc -> OBJ / PLY / OFF (and through the converters glTF, VRML, STL)
+// isc decode: .isc -> OBJ / PLY / OFF (and through the converters glTF, VRML, STL, VTK)
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -21,7 +21,7 @@ int run_decode(const DecodeArgs& a) {
   if (!via_convert && !mesh_format_from_path(a.output, nullptr)) {
     std::string supported = supported_mesh_extensions();
 #ifdef ISC_HAVE_CONVERT
-    supported += ", .glb, .gltf, .wrl, .stl";
+    supported += ", .glb, .gltf, .wrl, .stl, .vtk";
 #endif
     usage_error(a.output + ": unsupported mesh format; supported: " + supported);
   }

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 #ifdef ISC_HAVE_CONVERT
   app.add_subcommand("convert",
-                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl/.stl, or .obj/.gltf/.glb/.wrl/.stl -> .isc "
+                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl/.stl/.vtk, or .obj/.gltf/.glb/.wrl/.stl -> .isc "
                      "(see 'isc convert --help')")
       ->allow_extras();
 #endif
@@ -103,8 +103,8 @@ int main(int argc, char** argv) {
   decode->add_option("input", dec.input, "Input .isc file")->required();
 #ifdef ISC_HAVE_CONVERT
   decode->add_option("-o,--output", dec.output,
-                     "Output mesh: .obj, .ply, .off, .glb, .gltf, .wrl or .stl (one object per surface; STL: one after "
-                     "the other)")
+                     "Output mesh: .obj, .ply, .off, .glb, .gltf, .wrl, .stl or .vtk (one object per surface; STL, VTK: "
+                     "one after the other)")
 #else
   decode->add_option("-o,--output", dec.output, "Output mesh: .obj, .ply or .off (one object per surface)")
 #endif

@@ -30,7 +30,7 @@ gtest_discover_tests(isc_convert_tests TEST_PREFIX "converters." DISCOVERY_TIMEO
 
 # ---- Third-party reader checks of the exporters --------------------------------------
 # Each case converts an .isc file with a tool and hands the output to
-# tests/js/check_{gltf,obj,vrml}.mjs with the decoded counts (export_case.mjs).
+# tests/js/check_{gltf,obj,vrml,stl,vtk}.mjs with the decoded counts (export_case.mjs).
 # Missing Node.js or node_modules makes them fail with a message saying what to
 # install; they never skip silently. A missing source volume skips its cases.
 if(NOT (TARGET isc_cli AND TARGET isc2gltf AND TARGET isc2obj AND TARGET isc2vrml))
@@ -98,14 +98,17 @@ isc_reader_checks(fuel ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz 50 8
   "wrl|isc2vrml|wrl"
   "wrl_normals_scaled|isc2vrml|wrl|--normals --scale 0.001"
   "stl|isc2stl|stl"
-  "stl_scaled|isc2stl|stl|--scale 0.001")
+  "stl_scaled|isc2stl|stl|--scale 0.001"
+  "vtk|isc2vtk|vtk"
+  "vtk_normals_scaled|isc2vtk|vtk|--normals --scale 0.001")
 # Three nested surfaces: materials (see-through around the innermost), --z-up.
 isc_reader_checks(fuel_nested ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz "10,50,150" 8
   "glb|isc2gltf|glb"
   "glb_z_up_opacity|isc2gltf|glb|--z-up --opacity 0.25"
   "gltf_opaque|isc2gltf|gltf|--opacity 1"
   "wrl|isc2vrml|wrl"
-  "wrl_opacity|isc2vrml|wrl|--opacity 0.7")
+  "wrl_opacity|isc2vrml|wrl|--opacity 0.7"
+  "vtk|isc2vtk|vtk")
 # Colin27 skin (Debian mricron-data), ~0.55 M vertices, 1.1 M triangles: the
 # large case. three.js's OBJ and VRML parsers take tens of
 # seconds on it, so those run once each.

@@ -1118,4 +1118,91 @@ TEST(ExportStl, LayoutByteForByte) {
 }
 
 
+uint32_t get_u32_be(const std::vector<uint8_t>& b, size_t at) {
+  return uint32_t(b[at]) << 24 | uint32_t(b[at + 1]) << 16 | uint32_t(b[at + 2]) << 8 | b[at + 3];
+}
+float get_f32_be(const std::vector<uint8_t>& b, size_t at) {
+  const uint32_t u = get_u32_be(b, at);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+
+// Expects `line` + '\n' at `*at` and moves past it.
+void expect_line(const std::vector<uint8_t>& s, size_t* at, const std::string& line) {
+  ASSERT_LE(*at + line.size() + 1, s.size());
+  EXPECT_EQ(std::string(s.begin() + long(*at), s.begin() + long(*at + line.size())), line);
+  EXPECT_EQ(s[*at + line.size()], '\n') << line;
+  *at += line.size() + 1;
+}
+
+TEST(ExportVtk, LayoutByteForByte) {
+  TempDir dir;
+  const isc::File f = sphere_file({100, 180});
+  const isc::Mesh a = isc::decode(f, 0), b = isc::decode(f, 1);
+  for (bool normals : {false, true}) {
+    SCOPED_TRACE(normals ? "with normals" : "without normals");
+    const std::string path = dir / (normals ? "n.vtk" : "two.vtk");
+    isc::convert::ExportOptions o;
+    o.scale = 0.5;
+    o.normals = normals;
+    o.isovalues = {100, 180};
+    const auto summary = isc::convert::export_meshes({{"outer", &a}, {"inner", &b}}, path, o);
+    EXPECT_EQ(summary.format, isc::convert::ExportFormat::Vtk);
+    const std::string text = read_text(path);
+    const std::vector<uint8_t> s(text.begin(), text.end());
+    const size_t nv = a.vertex_count() + b.vertex_count(), nt = a.triangle_count() + b.triangle_count();
+    size_t at = 0;
+    expect_line(s, &at, "# vtk DataFile Version 3.0");
+    expect_line(s, &at, std::string("libisc ") + isc::kLibraryVersion + ": outer inner");
+    expect_line(s, &at, "BINARY");
+    expect_line(s, &at, "DATASET POLYDATA");
+    expect_line(s, &at, "POINTS " + std::to_string(nv) + " float");
+    for (const isc::Mesh* m : {&a, &b})
+      for (size_t k = 0; k < 3 * m->vertex_count(); ++k, at += 4)
+        ASSERT_EQ(get_f32_be(s, at), float(m->positions[k] * 0.5)) << k;
+    ASSERT_EQ(s[at++], '\n');
+    expect_line(s, &at, "POLYGONS " + std::to_string(nt) + " " + std::to_string(4 * nt));
+    uint32_t base = 0;
+    for (const isc::Mesh* m : {&a, &b}) {
+      for (size_t t = 0; t < m->triangle_count(); ++t, at += 16) {
+        ASSERT_EQ(get_u32_be(s, at), 3u);
+        for (int k = 0; k < 3; ++k) ASSERT_EQ(get_u32_be(s, at + 4 + 4 * size_t(k)), base + m->triangles[3 * t + size_t(k)]);
+      }
+      base += uint32_t(m->vertex_count());
+    }
+    ASSERT_EQ(s[at++], '\n');
+    if (normals) {
+      expect_line(s, &at, "POINT_DATA " + std::to_string(nv));
+      expect_line(s, &at, "NORMALS Normals float");
+      std::vector<float> pa(a.positions.size()), pb(b.positions.size());
+      for (size_t k = 0; k < pa.size(); ++k) pa[k] = float(a.positions[k] * 0.5);
+      for (size_t k = 0; k < pb.size(); ++k) pb[k] = float(b.positions[k] * 0.5);
+      for (const std::vector<float>& n :
+           {isc::convert::vertex_normals(pa, a.triangles), isc::convert::vertex_normals(pb, b.triangles)})
+        for (size_t k = 0; k < n.size(); ++k, at += 4) ASSERT_EQ(get_f32_be(s, at), n[k]) << k;
+      ASSERT_EQ(s[at++], '\n');
+    }
+    expect_line(s, &at, "CELL_DATA " + std::to_string(nt));
+    expect_line(s, &at, "SCALARS surface int 1");
+    expect_line(s, &at, "LOOKUP_TABLE default");
+    for (size_t t = 0; t < nt; ++t, at += 4) ASSERT_EQ(get_u32_be(s, at), t < a.triangle_count() ? 0u : 1u) << t;
+    ASSERT_EQ(s[at++], '\n');
+    expect_line(s, &at, "FIELD FieldData 1");
+    expect_line(s, &at, "isovalue 1 " + std::to_string(nt) + " double");
+    for (size_t t = 0; t < nt; ++t, at += 8) {
+      const uint64_t bits = uint64_t(get_u32_be(s, at)) << 32 | get_u32_be(s, at + 4);
+      double v;
+      std::memcpy(&v, &bits, 8);
+      ASSERT_EQ(v, t < a.triangle_count() ? 100.0 : 180.0) << t;
+    }
+    ASSERT_EQ(s[at++], '\n');
+    EXPECT_EQ(at, s.size());
+  }
+  // Without isovalues there is no isovalue array.
+  const std::string path = dir / "plain.vtk";
+  isc::convert::export_meshes({{"m", &a}}, path, {});
+  EXPECT_EQ(read_text(path).find("isovalue"), std::string::npos);
+}
+
 }  // namespace

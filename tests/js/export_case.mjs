@@ -1,8 +1,9 @@
 #!/usr/bin/env node
 // One CTest case of the export checks (tests/converters/CMakeLists.txt):
-// converts an .isc file with isc2gltf, isc2obj, isc2vrml or isc2stl, takes the
+// converts an .isc file with isc2gltf, isc2obj, isc2vrml, isc2stl or isc2vtk, takes the
 // expected counts from the isc tool (see below), and runs the reader check for the
-// output's format (check_gltf.mjs, check_obj.mjs, check_vrml.mjs, check_stl.mjs).
+// output's format (check_gltf.mjs, check_obj.mjs, check_vrml.mjs, check_stl.mjs,
+// check_vtk.mjs).
 // Usage: node export_case.mjs --isc-cli PATH/isc --tool PATH/isc2gltf IN.isc OUT.ext [TOOL OPTIONS...]
 // TOOL OPTIONS are passed on (--normals, --scale S, --surface N, --embed);
 // --force and --quiet are added.
@@ -78,14 +79,14 @@ console.log(`${TOOL}: ${path.basename(tool)} ${[path.basename(input), path.basen
 
 const ext = path.extname(output).toLowerCase();
 const checker = { '.glb': 'check_gltf.mjs', '.gltf': 'check_gltf.mjs', '.obj': 'check_obj.mjs', '.wrl': 'check_vrml.mjs',
-  '.stl': 'check_stl.mjs' }[ext];
+  '.stl': 'check_stl.mjs', '.vtk': 'check_vtk.mjs' }[ext];
 if (!checker) fail(`no reader check for ${ext}`);
 const checkArgs = [path.join(here, checker), output, '--objects', String(expected.objects),
   '--vertices', String(expected.vertices), '--triangles', String(expected.triangles)];
 if (toolOptions.includes('--normals')) checkArgs.push('--normals');
 // Materials (glTF, VRML): the exported surfaces below the highest isovalue
 // are see-through unless --opacity is 1; glTF's are all double-sided.
-if (ext !== '.obj' && ext !== '.stl') {
+if (ext !== '.obj' && ext !== '.stl' && ext !== '.vtk') {
   const o = toolOptions.indexOf('--opacity');
   const opacity = o >= 0 ? Number(toolOptions[o + 1]) : 0.4;
   const levels = nonEmpty.map((x) => stored[x.index].isovalue);

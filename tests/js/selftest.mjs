@@ -1,7 +1,7 @@
 #!/usr/bin/env node
 // The reader checks must be able to fail: converts an .isc file, breaks the
 // outputs in known ways and expects check_gltf.mjs, check_obj.mjs,
-// check_vrml.mjs and check_stl.mjs to reject each (and to accept the unbroken files).
+// check_vrml.mjs, check_stl.mjs and check_vtk.mjs to reject each (and to accept the unbroken files).
 // Usage: node selftest.mjs --bin BUILD/bin IN.isc WORK_DIR
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
@@ -102,6 +102,34 @@ check('a wrong normal', 'check_stl.mjs', [variant('self_normal.stl', (b) => b.wr
   false, 'normal');
 check('"solid" header', 'check_stl.mjs', [variant('self_solid.stl', (b) => b.write('solid', 0, 'latin1'))], false,
   'must not start with "solid"');
+
+const vtk = path.join(work, 'self.vtk');
+convert('isc2vtk', vtk);
+const vtkBytes = fs.readFileSync(vtk);
+const polygons = vtkBytes.indexOf('\nPOLYGONS ') + 1;
+const cells = vtkBytes.indexOf('\n', polygons) + 1;  // the first "3 a b c"
+const vtkArgs = ['--triangles', String(stlTris), '--objects', '1'];
+check('good .vtk', 'check_vtk.mjs', [vtk, ...vtkArgs], true);
+check('wrong triangle count', 'check_vtk.mjs', [vtk, '--triangles', String(stlTris - 1)], false, 'triangles');
+const vtkVariant = (name, edit) => {
+  const b = Buffer.from(vtkBytes);
+  edit(b);
+  const p = path.join(work, name);
+  fs.writeFileSync(p, b);
+  return p;
+};
+check('a flipped triangle', 'check_vtk.mjs', [vtkVariant('self_flipped.vtk', (b) => {
+  const a = b.readInt32BE(cells + 8);
+  b.writeInt32BE(b.readInt32BE(cells + 12), cells + 8);
+  b.writeInt32BE(a, cells + 12);
+}), ...vtkArgs], false, 'same direction');
+check('an index out of range', 'check_vtk.mjs',
+  [vtkVariant('self_index.vtk', (b) => b.writeInt32BE(1 << 30, cells + 4)), ...vtkArgs], false, 'outside');
+const surfaces = vtkBytes.indexOf('SCALARS surface int 1\nLOOKUP_TABLE default\n');
+const lastSurface = surfaces + 'SCALARS surface int 1\nLOOKUP_TABLE default\n'.length + 4 * (stlTris - 1);
+check('a second object', 'check_vtk.mjs', [vtkVariant('self_objects.vtk', (b) => b.writeInt32BE(1, lastSurface)),
+  ...vtkArgs], false, 'objects');
+check('normals not asked for', 'check_vtk.mjs', [vtk, ...vtkArgs, '--normals'], false, 'no normal');
 
 console.log(`${TOOL}: ${failures === 0 ? 'all checks behave' : `${failures} check(s) misbehave`}`);
 process.exit(failures === 0 ? 0 : 1);

@@ -137,6 +137,7 @@ ExportSummary write_prepared(const detail::Prepared& p, ExportFormat format, con
     case ExportFormat::Obj: detail::write_obj(p, out_path, options, &summary); break;
     case ExportFormat::Vrml: detail::write_vrml(p, out_path, options, &summary); break;
     case ExportFormat::Stl: detail::write_stl(p, out_path, options, &summary); break;
+    case ExportFormat::Vtk: detail::write_vtk(p, out_path, options, &summary); break;
   }
   return summary;
 }
@@ -156,6 +157,8 @@ bool export_format_from_path(const std::string& path, ExportFormat* format) {
     f = ExportFormat::Vrml;
   } else if (ext == ".stl") {
     f = ExportFormat::Stl;
+  } else if (ext == ".vtk") {
+    f = ExportFormat::Vtk;
   } else {
     return false;
   }
@@ -170,11 +173,12 @@ const char* export_format_name(ExportFormat format) {
     case ExportFormat::Obj: return "obj";
     case ExportFormat::Vrml: return "wrl";
     case ExportFormat::Stl: return "stl";
+    case ExportFormat::Vtk: return "vtk";
   }
   return "?";
 }
 
-const char* supported_export_extensions() { return ".glb, .gltf, .obj, .wrl, .stl"; }
+const char* supported_export_extensions() { return ".glb, .gltf, .obj, .wrl, .stl, .vtk"; }
 
 std::vector<std::string> export_output_paths(const std::string& out_path, const ExportOptions& options) {
   std::vector<std::string> paths{out_path};

@@ -62,6 +62,7 @@ void write_obj(const Prepared& p, const std::string& out_path, const ExportOptio
 void write_vrml(const Prepared& p, const std::string& out_path, const ExportOptions& options,
                 ExportSummary* summary);
 void write_stl(const Prepared& p, const std::string& out_path, const ExportOptions& options, ExportSummary* summary);
+void write_vtk(const Prepared& p, const std::string& out_path, const ExportOptions& options, ExportSummary* summary);
 
 // NAME.bin beside NAME.gltf: the last extension replaced (or ".bin" added).
 std::string gltf_bin_path(const std::string& gltf_path);

@@ -36,6 +36,26 @@ inline char* put_f32_le(char* p, float v) {
   return put_u32_le(p, bits);
 }
 
+// Big-endian, for VTK's legacy binary files.
+inline char* put_u32_be(char* p, uint32_t v) {
+  p[0] = static_cast<char>((v >> 24) & 0xff);
+  p[1] = static_cast<char>((v >> 16) & 0xff);
+  p[2] = static_cast<char>((v >> 8) & 0xff);
+  p[3] = static_cast<char>(v & 0xff);
+  return p + 4;
+}
+inline char* put_f32_be(char* p, float v) {
+  uint32_t bits;
+  std::memcpy(&bits, &v, 4);
+  return put_u32_be(p, bits);
+}
+inline char* put_f64_be(char* p, double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, 8);
+  p = put_u32_be(p, uint32_t(bits >> 32));
+  return put_u32_be(p, uint32_t(bits & 0xffffffffu));
+}
+
 }  // namespace isc::detail
 
 #endif

@@ -1,4 +1,5 @@
-// libisc converters — writing decoded isosurfaces as glTF 2.0, OBJ, VRML97 or STL.
+// libisc converters — writing decoded isosurfaces as glTF 2.0, OBJ, VRML97, STL or
+// VTK legacy polydata.
 //
 // export_file() decodes the surfaces of an .isc file (isc::decode; several
 // surfaces on up to one thread per core, the error being that of the first
@@ -23,6 +24,18 @@
 //          and slicers read millimetres (NIfTI and DICOM world coordinates
 //          are; use --scale otherwise). --normals does not apply (facet
 //          normals are always written). At most 2^32 - 1 triangles in all.
+//   .vtk   VTK legacy POLYDATA, BINARY (3D Slicer's model format; VTK,
+//          ParaView, PyVista): "# vtk DataFile Version 3.0", the title
+//          "libisc <version>: <names>" (cut at 255 characters), "BINARY",
+//          "DATASET POLYDATA", "POINTS N float" with the points as big-endian
+//          float32, "POLYGONS T 4T" with "3 a b c" per triangle as big-endian
+//          int32 (the surfaces follow each other, their points too, indices
+//          running on); with normals "POINT_DATA N" and "NORMALS Normals
+//          float"; then "CELL_DATA T" with "SCALARS surface int 1" (the
+//          object's 0-based position in the file, per triangle) and, when the
+//          isovalues are known, a FIELD array "isovalue" (double per
+//          triangle). Each binary array ends with a newline. At most
+//          2^31 - 1 points and 4T <= 2^31 - 1.
 //
 // Content, in every format:
 //   - one object per surface, named "iso_<isovalue>" with the isovalue in %g
@@ -94,7 +107,7 @@
 //                    name a vertex out of range; a position that is not
 //                    finite after scaling; a .glb whose buffer would pass
 //                    4 GiB (or an embedded .gltf's, 3 GiB); more than 2^32 - 1
-//                    triangles for .stl.
+//                    triangles for .stl; more than the int32 counts of .vtk.
 //   OutputExists     the output (or, for .gltf without embed_buffer, NAME.bin)
 //                    exists and ExportOptions::overwrite is false. Checked
 //                    before anything is decoded, and again when committing.
@@ -115,14 +128,14 @@
 
 namespace isc::convert {
 
-enum class ExportFormat { Glb, Gltf, Obj, Vrml, Stl };
+enum class ExportFormat { Glb, Gltf, Obj, Vrml, Stl, Vtk };
 
 // Picks the format from the path's extension (any case); false when it is not
-// one of .glb, .gltf, .obj, .wrl, .stl. `format` may be null.
+// one of .glb, .gltf, .obj, .wrl, .stl, .vtk. `format` may be null.
 bool export_format_from_path(const std::string& path, ExportFormat* format);
-// "glb", "gltf", "obj", "wrl", "stl"
+// "glb", "gltf", "obj", "wrl", "stl", "vtk"
 const char* export_format_name(ExportFormat format);
-// ".glb, .gltf, .obj, .wrl, .stl" — for messages.
+// ".glb, .gltf, .obj, .wrl, .stl, .vtk" — for messages.
 const char* supported_export_extensions();
 
 struct ExportOptions {
