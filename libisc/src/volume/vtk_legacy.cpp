@@ -29,142 +29,19 @@
 #include <string>
 #include <string_view>
 
-#include "volume/volume_internal.h"
+#include "volume/vtk_legacy_io.h"
 
 namespace isc {
 namespace volume_detail {
 
 namespace {
 
-// The file's bytes, plain or inflated, read forward through a buffer.
-class Source {
- public:
-  explicit Source(const std::string& path) : file_(path), buf_(size_t(1) << 20) {
-    uint8_t magic[2] = {0, 0};
-    if (file_.size() >= 2) file_.read_at(0, magic, 2);
-    if (magic[0] == 0x1f && magic[1] == 0x8b) inf_ = std::make_unique<FileInflater>(file_, 0, file_.size());
-  }
-  const std::string& path() const { return file_.path(); }
-  bool gzip() const { return inf_ != nullptr; }
-  uint64_t offset() const { return base_ + pos_; }  // of the next byte, in the (inflated) stream
-  uint32_t line() const { return line_ + 1; }      // of the next byte
-  // An upper bound on the bytes left in the stream.
-  uint64_t remaining_bound() const {
-    const uint64_t total = inf_ ? max_inflated_size(file_.size()) : file_.size();
-    return total > offset() ? total - offset() : 0;
-  }
-
-  int peek() {
-    if (pos_ == len_ && !refill()) return -1;
-    return buf_[pos_];
-  }
-  int get() {
-    const int c = peek();
-    if (c >= 0) {
-      ++pos_;
-      if (c == '\n') ++line_;
-    }
-    return c;
-  }
-  // The rest of the current line, without its end; false at the end of the stream.
-  bool read_line(std::string* out, size_t max = size_t(1) << 20) {
-    out->clear();
-    int c = get();
-    if (c < 0) return false;
-    while (c >= 0 && c != '\n') {
-      if (out->size() >= max) {
-        fail(ErrorCode::VolumeHeader, path(), "line " + std::to_string(line()) + " is longer than " +
-                                                  std::to_string(max) + " bytes");
-      }
-      *out += char(c);
-      c = get();
-    }
-    if (!out->empty() && out->back() == '\r') out->pop_back();
-    return true;
-  }
-  // The next white-space separated word; false at the end of the stream.
-  bool token(std::string* out) {
-    out->clear();
-    int c = peek();
-    while (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v') {
-      get();
-      c = peek();
-    }
-    if (c < 0) return false;
-    while (c >= 0 && !(c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v')) {
-      if (out->size() >= 4096) {
-        fail(ErrorCode::VolumeHeader, path(), "line " + std::to_string(line()) + ": a word longer than 4096 bytes");
-      }
-      *out += char(c);
-      ++pos_;
-      c = peek();
-    }
-    return true;
-  }
-  // Reads up to n bytes; returns the number read (< n only at the end).
-  uint64_t read(uint8_t* out, uint64_t n) {
-    uint64_t got = 0;
-    while (got < n) {
-      if (pos_ == len_ && !refill()) break;
-      const size_t k = size_t(std::min<uint64_t>(n - got, len_ - pos_));
-      if (out) std::memcpy(out + got, buf_.data() + pos_, k);
-      pos_ += k;
-      got += k;
-    }
-    return got;
-  }
-
- private:
-  bool refill() {
-    base_ += len_;
-    pos_ = len_ = 0;
-    if (inf_) {
-      len_ = size_t(inf_->read(buf_.data(), buf_.size()));
-    } else if (base_ < file_.size()) {
-      len_ = size_t(std::min<uint64_t>(buf_.size(), file_.size() - base_));
-      file_.read_at(base_, buf_.data(), len_);
-    }
-    return len_ > 0;
-  }
-
-  InputFile file_;
-  std::unique_ptr<FileInflater> inf_;
-  std::vector<uint8_t> buf_;
-  uint64_t base_ = 0;  // stream offset of buf_[0]
-  size_t pos_ = 0, len_ = 0;
-  uint32_t line_ = 0;
-};
-
-// A VTK data type name (lower case) and how the reader takes it.
-enum class Kind { Bit, I8, U8, I16, U16, I32, U32, I64, U64, F32, F64, String };
-
-bool kind_of(const std::string& name, Kind* k, size_t* size) {
-  struct Name {
-    const char* name;
-    Kind kind;
-    size_t size;
-  };
-  static const Name names[] = {
-      {"bit", Kind::Bit, 0},           {"char", Kind::I8, 1},
-      {"signed_char", Kind::I8, 1},    {"unsigned_char", Kind::U8, 1},
-      {"short", Kind::I16, 2},         {"unsigned_short", Kind::U16, 2},
-      {"int", Kind::I32, 4},           {"unsigned_int", Kind::U32, 4},
-      {"vtkidtype", Kind::I32, 4},  // vtkDataWriter writes vtkIdType as int
-      {"long", Kind::I64, 8},          {"unsigned_long", Kind::U64, 8},
-      {"vtktypeint64", Kind::I64, 8},  {"vtktypeuint64", Kind::U64, 8},
-      {"long_long", Kind::I64, 8},     {"unsigned_long_long", Kind::U64, 8},
-      {"float", Kind::F32, 4},         {"double", Kind::F64, 8},
-      {"string", Kind::String, 0},     {"utf8_string", Kind::String, 0},
-  };
-  for (const Name& n : names) {
-    if (name == n.name) {
-      *k = n.kind;
-      *size = n.size;
-      return true;
-    }
-  }
-  return false;
-}
+using vtk::FieldArray;
+using vtk::Kind;
+using vtk::Lexer;
+using vtk::parse_as;
+using vtk::Source;
+using vtk::kMaxValues;
 
 VoxelType voxel_type_of(Kind k) {
   switch (k) {
@@ -184,149 +61,36 @@ VoxelType voxel_type_of(Kind k) {
   return VoxelType::F64;
 }
 
-constexpr uint64_t kMaxValues = uint64_t(1) << 40;  // per array, before anything is read
-
 class Reader {
  public:
-  explicit Reader(const std::string& path) : s_(path), path_(path) {}
+  explicit Reader(const std::string& path)
+      : x_(path, ErrorCode::VolumeHeader, ErrorCode::VolumeData), s_(x_.source()), path_(path) {}
   Volume read();
 
  private:
-  [[noreturn]] void header_error(const std::string& what) const {
-    fail(ErrorCode::VolumeHeader, path_, "line " + std::to_string(s_.line()) + ": " + what);
-  }
-  [[noreturn]] void data_error(const std::string& what) const {
-    fail(ErrorCode::VolumeData, path_,
-         what + " (line " + std::to_string(s_.line()) + ", byte offset " + std::to_string(s_.offset()) + ")",
-         int64_t(s_.offset()));
-  }
-  std::string word(const std::string& what) {
-    std::string w;
-    if (!s_.token(&w)) header_error("the file ends where " + what + " was expected");
-    return w;
-  }
-  std::string keyword(const std::string& what) { return to_lower(word(what)); }
-  int64_t integer(const std::string& what, int64_t lo, int64_t hi) {
-    const std::string w = word(what);
-    int64_t v;
-    if (!parse_int(w, &v) || v < lo || v > hi) {
-      header_error(what + " = " + quote(w) + " is not an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
-    }
-    return v;
-  }
-  double real(const std::string& what) {
-    const std::string w = word(what);
-    double v;
-    if (!parse_double(w, &v) || !std::isfinite(v)) header_error(what + " = " + quote(w) + " is not a finite number");
-    return v;
-  }
-  Kind type(const std::string& what, size_t* size) {
-    const std::string w = word(what + " data type");
-    Kind k;
-    if (!kind_of(to_lower(w), &k, size)) {
-      header_error(what + " data type " + quote(w) +
-                   " is not one of bit, char, signed_char, unsigned_char, short, unsigned_short, int, unsigned_int, "
-                   "long, unsigned_long, vtktypeint64, vtktypeuint64, vtkIdType, float, double, string");
-    }
-    return k;
-  }
-  // Binary data start after the line that introduces them.
-  void end_line() {
-    std::string rest;
-    s_.read_line(&rest, 4096);
-  }
+  // The lexer's helpers, by their short names.
+  [[noreturn]] void header_error(const std::string& what) const { x_.header_error(what); }
+  [[noreturn]] void data_error(const std::string& what) const { x_.data_error(what); }
+  std::string word(const std::string& what) { return x_.word(what); }
+  std::string keyword(const std::string& what) { return x_.keyword(what); }
+  int64_t integer(const std::string& what, int64_t lo, int64_t hi) { return x_.integer(what, lo, hi); }
+  double real(const std::string& what) { return x_.real(what); }
+  Kind type(const std::string& what, size_t* size) { return x_.type(what, size); }
+  void end_line() { x_.end_line(); }
+  void skip_array(const std::string& what, Kind k, size_t size, uint64_t n) { x_.skip_array(what, k, size, n); }
+  uint64_t count(uint64_t a, uint64_t b, const std::string& what) { return x_.count(a, b, what); }
 
-  void skip_array(const std::string& what, Kind k, size_t size, uint64_t count);
-  void skip_strings(const std::string& what, uint64_t count);
-  void skip_metadata();
   void read_array(const std::string& what, Kind k, size_t size, Volume& vol);
   std::vector<double> coordinates(const std::string& what, int64_t n);
   void attributes(bool point_data, uint64_t n, Volume* vol, bool* found);
   bool field(const std::string& section, bool point_data, uint64_t n, Volume* vol);
-  uint64_t count(uint64_t a, uint64_t b, const std::string& what) {
-    if (a > kMaxValues || b > kMaxValues || a * b > kMaxValues) {
-      header_error(what + " declares " + std::to_string(a) + " x " + std::to_string(b) + " values, more than " +
-                   std::to_string(kMaxValues));
-    }
-    return a * b;
-  }
 
-  Source s_;
+  Lexer x_;
+  Source& s_;
   std::string path_;
   bool binary_ = false;
   std::string array_name_, skipped_scalars_;
 };
-
-void Reader::skip_metadata() {
-  // METADATA: lines (COMPONENT_NAMES, INFORMATION ...) up to a blank one.
-  end_line();
-  std::string l;
-  while (s_.read_line(&l)) {
-    if (trim(l).empty()) return;
-  }
-}
-
-void Reader::skip_strings(const std::string& what, uint64_t count) {
-  if (!binary_) {
-    // One string per line (spaces escaped as %20), after the header line.
-    end_line();
-    std::string l;
-    for (uint64_t i = 0; i < count; ++i) {
-      if (!s_.read_line(&l)) data_error("the file ends after " + std::to_string(i) + " of the " +
-                                        std::to_string(count) + " strings of " + what);
-    }
-    return;
-  }
-  end_line();
-  for (uint64_t i = 0; i < count; ++i) {
-    // Length prefix: top bits 11 -> 6-bit length in 1 byte, 10 -> 14 bits in 2,
-    // 01 -> 30 bits in 4, 00 -> 62 bits in 8 (big-endian).
-    const int c = s_.get();
-    if (c < 0) data_error("the file ends after " + std::to_string(i) + " of the " + std::to_string(count) +
-                          " strings of " + what);
-    const int tag = c >> 6;
-    const int extra = tag == 3 ? 0 : tag == 2 ? 1 : tag == 1 ? 3 : 7;
-    uint64_t len = uint64_t(c & 0x3f);
-    for (int b = 0; b < extra; ++b) {
-      const int d = s_.get();
-      if (d < 0) data_error("the file ends within the length of string " + std::to_string(i + 1) + " of " + what);
-      len = (len << 8) | uint64_t(d);
-    }
-    if (len > s_.remaining_bound() || s_.read(nullptr, len) < len) {
-      data_error("string " + std::to_string(i + 1) + " of " + what + " declares " + std::to_string(len) +
-                 " bytes, past the end of the file");
-    }
-  }
-}
-
-void Reader::skip_array(const std::string& what, Kind k, size_t size, uint64_t count) {
-  if (k == Kind::String) return skip_strings(what, count);
-  if (binary_) {
-    end_line();
-    const uint64_t bytes = k == Kind::Bit ? (count + 7) / 8 : count * size;
-    if (s_.read(nullptr, bytes) < bytes) {
-      data_error("the file ends within the " + std::to_string(bytes) + " bytes of " + what);
-    }
-    return;
-  }
-  std::string w;
-  for (uint64_t i = 0; i < count; ++i) {
-    if (!s_.token(&w)) {
-      data_error("the file ends after " + std::to_string(i) + " of the " + std::to_string(count) + " values of " +
-                 what);
-    }
-  }
-}
-
-template <typename T>
-bool parse_as(const std::string& w, T* out) {
-  const char* b = w.data();
-  if (!w.empty() && w[0] == '+') ++b;
-  const char* e = w.data() + w.size();
-  if (b == e) return false;
-  const auto r = std::from_chars(b, e, *out);
-  return r.ec == std::errc() && r.ptr == e;
-}
 
 template <typename T>
 void store(uint8_t* p, T v) {
@@ -482,36 +246,19 @@ std::vector<double> Reader::coordinates(const std::string& what, int64_t n) {
   return {c[0], h};
 }
 
-// FIELD name count, then its arrays "name components tuples type" with their
-// data (NULL_ARRAY for an empty one; METADATA blocks between them). In a
-// POINT_DATA section the first one-component numeric array of n tuples is read
-// into *vol (returns true); everything else is skipped.
+// FIELD data: in a POINT_DATA section the first one-component numeric array of
+// n tuples is read into *vol (returns true); everything else is skipped.
 bool Reader::field(const std::string& section, bool point_data, uint64_t n, Volume* vol) {
-  word("FIELD name");
-  const int64_t arrays = integer("FIELD array count", 0, 1 << 20);
-  for (int64_t a = 0; a < arrays; ++a) {
-    std::string name = word("a FIELD array name");
-    while (to_lower(name) == "metadata") {
-      skip_metadata();
-      name = word("a FIELD array name");
+  return x_.field(section, [&](const FieldArray& f) {
+    if (!point_data || f.components != 1 || f.kind == Kind::String) return false;
+    const std::string what = section + " FIELD array " + quote(f.name);
+    if (uint64_t(f.tuples) != n) {
+      header_error(what + " has " + std::to_string(f.tuples) + " tuples, not the " + std::to_string(n) + " points");
     }
-    if (to_lower(name) == "null_array") continue;
-    const std::string what = section + " FIELD array " + quote(name);
-    const int64_t comps = integer(what + " component count", 1, 1 << 20);
-    const int64_t tuples = integer(what + " tuple count", 0, int64_t(kMaxValues));
-    size_t size;
-    const Kind k = type(what, &size);
-    if (point_data && comps == 1 && k != Kind::String) {
-      if (uint64_t(tuples) != n) {
-        header_error(what + " has " + std::to_string(tuples) + " tuples, not the " + std::to_string(n) + " points");
-      }
-      array_name_ = name;
-      read_array(what, k, size, *vol);
-      return true;
-    }
-    skip_array(what, k, size, count(uint64_t(comps), uint64_t(tuples), what));
-  }
-  return false;
+    array_name_ = f.name;
+    read_array(what, f.kind, f.size, *vol);
+    return true;
+  });
 }
 
 void Reader::attributes(bool point_data, uint64_t n, Volume* vol, bool* found) {
@@ -533,7 +280,7 @@ void Reader::attributes(bool point_data, uint64_t n, Volume* vol, bool* found) {
       continue;
     }
     if (key == "metadata") {
-      skip_metadata();
+      x_.skip_metadata();
       continue;
     }
     size_t size = 0;
@@ -597,17 +344,8 @@ void Reader::attributes(bool point_data, uint64_t n, Volume* vol, bool* found) {
 }
 
 Volume Reader::read() {
-  std::string l;
-  if (!s_.read_line(&l, 4096) || to_lower(l).rfind("# vtk datafile version", 0) != 0) {
-    fail(ErrorCode::VolumeFormat, path_,
-         "line 1 = " + quote(l) + " is not '# vtk DataFile Version x.y': not a legacy VTK file");
-  }
-  std::string title;
-  if (!s_.read_line(&title, 4096)) header_error("the file ends before the title line");
-  if (!s_.read_line(&l, 4096)) header_error("the file ends before the ASCII or BINARY line");
-  const std::string mode = to_lower(trim(l));
-  if (mode == "binary") binary_ = true;
-  else if (mode != "ascii") fail(ErrorCode::VolumeHeader, path_, "line 3 = " + quote(l) + " is neither ASCII nor BINARY");
+  const std::string title = x_.read_preamble();
+  binary_ = x_.binary();
 
   // File-level FIELD data may come before DATASET.
   std::string key = keyword("DATASET");
@@ -682,8 +420,7 @@ Volume Reader::read() {
          "the grid spacing " + format_number(spacing[0]) + " " + format_number(spacing[1]) + " " +
              format_number(spacing[2]) + " has a zero");
   }
-  std::string d;
-  for (char c : trim(title)) d += (c >= 0x20 && c < 0x7f) ? c : '?';
+  std::string d = title;
   d += (d.empty() ? "" : "; ") + std::string("array ") + quote(array_name_);
   vol.description = d;
   vol.source = path_;
