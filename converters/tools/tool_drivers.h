@@ -54,6 +54,7 @@ ImportToolSpec obj2isc_spec();
 ImportToolSpec gltf2isc_spec();
 ImportToolSpec vrml2isc_spec();
 ImportToolSpec stl2isc_spec();
+ImportToolSpec vtk2isc_spec();
 
 // `isc convert IN OUT [options]`: argv[0] is "convert". .isc input -> the
 // exporter of OUT's extension; mesh input -> the importer of IN's extension.

@@ -47,6 +47,11 @@ ImportToolSpec stl2isc_spec() {
           "Input .stl file"};
 }
 
+ImportToolSpec vtk2isc_spec() {
+  return {"vtk2isc", "vtk2isc: convert a VTK legacy mesh (POLYDATA or UNSTRUCTURED_GRID, ASCII or BINARY) into an .isc file",
+          {".vtk"}, "Input .vtk file"};
+}
+
 int run_convert(int argc, char** argv) {
   // IN and OUT are the first two arguments with a mesh or .isc extension, so
   // that options may come first (their values, numbers and words, have none).
@@ -72,14 +77,15 @@ int run_convert(int argc, char** argv) {
       if (in == ".gltf" || in == ".glb") return run_import_tool(argc, argv, gltf2isc_spec());
       if (in == ".wrl" || in == ".vrml") return run_import_tool(argc, argv, vrml2isc_spec());
       if (in == ".stl") return run_import_tool(argc, argv, stl2isc_spec());
+      if (in == ".vtk") return run_import_tool(argc, argv, vtk2isc_spec());
     }
   }
   std::fprintf(stderr,
                "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj, .wrl/.vrml, .stl or\n"
-               "  (output) .vtk\n"
+               "  .vtk (a VTK volume is encoded with isc encode)\n"
                "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl|.stl|.vtk [--normals] [--scale S] [--surface N] [--opacity A]\n"
                "      [--z-up] [--force]\n"
-               "  isc convert IN.obj|.gltf|.glb|.wrl|.stl OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
+               "  isc convert IN.obj|.gltf|.glb|.wrl|.stl|.vtk OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
                "      [--force]\n");
   return kExitUsage;
 }

@@ -3,7 +3,8 @@
 
 The meshes are made from real volumes of ../shared/data by VTK (vtkMarchingCubes, vtkFlyingEdges3D,
 vtkContourFilter) and scikit-image (measure.marching_cubes), and written by VTK's own writers
-(vtkOBJWriter, vtkSTLWriter, vtkVRMLExporter, vtkGLTFExporter) or, for scikit-image, as OBJ with 9 significant
+(vtkOBJWriter, vtkSTLWriter, vtkPolyDataWriter, vtkVRMLExporter, vtkGLTFExporter) or, for scikit-image, as OBJ
+with 9 significant
 digits. fixtures.json records, per mesh, the source volume, the crop, the isovalue, the grid
 (origin, spacing, dims of the volume the mesh was made from), the generator's inside rule and the
 counts the generator reported. tests/converters/test_transcode.cpp transcodes each mesh and
@@ -106,6 +107,24 @@ def vtk_contour(kind, im, iso):
 
 
 def write_vtk(pd, writer, path):
+    if writer.startswith("vtkPolyDataWriter"):
+        # "vtkPolyDataWriter": BINARY, VTK 9's version 5.1 (OFFSETS + CONNECTIVITY), as 3D Slicer's
+        # model export; "vtkPolyDataWriter-strips-4.2-ascii": the triangles joined into strips by
+        # vtkStripper, ASCII, the version 4.2 cell layout (a count before each cell).
+        w = vtk.vtkPolyDataWriter()
+        if writer == "vtkPolyDataWriter":
+            w.SetFileTypeToBinary()
+        else:
+            s = vtk.vtkStripper()
+            s.SetInputData(pd)
+            s.Update()
+            pd = s.GetOutput()
+            w.SetFileTypeToASCII()
+            w.SetFileVersion(42)
+        w.SetInputData(pd)
+        w.SetFileName(path)
+        w.Write()
+        return
     if writer in ("vtkOBJWriter", "vtkSTLWriter"):
         w = vtk.vtkOBJWriter() if writer == "vtkOBJWriter" else vtk.vtkSTLWriter()
         if writer == "vtkSTLWriter":
@@ -164,6 +183,9 @@ FIXTURES = [
     ("fuel_fe_iso150.wrl", "fuel.nii.gz", None, None, 150, "vtkFlyingEdges3D", "vtkVRMLExporter"),
     ("fuel_cf_iso150.obj", "fuel.nii.gz", None, None, 150, "vtkContourFilter", "vtkOBJWriter"),
     ("fuel_mc_iso150.stl", "fuel.nii.gz", None, None, 150, "vtkMarchingCubes", "vtkSTLWriter"),
+    ("fuel_fe_iso50.vtk", "fuel.nii.gz", None, None, 50, "vtkFlyingEdges3D", "vtkPolyDataWriter"),
+    ("fuel_mc_iso150_strips.vtk", "fuel.nii.gz", None, None, 150, "vtkMarchingCubes",
+     "vtkPolyDataWriter-strips-4.2-ascii"),
     ("fuel_ski_iso50.obj", "fuel.nii.gz", None, None, 50, "skimage", "obj9"),
     ("fuel_ski_iso150_nodegen.obj", "fuel.nii.gz", None, None, 150, "skimage-nodegen", "obj9"),
     ("headsq_mc_iso500.obj", "headsq.vti", (0, 0, 0), (32, 32, 40), 500, "vtkMarchingCubes", "vtkOBJWriter"),

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "isc/convert/mesh_import.h"
+#include "zlib_util.h"
 
 namespace {
 
@@ -554,6 +555,116 @@ std::vector<uint8_t> binary_stl(const std::vector<float>& corners, const std::st
 // Two triangles sharing the edge (1,0,0)-(0,1,0); the shared corners are
 // repeated, one of them with -0 for +0.
 const std::vector<float> kTwo = {0, 0, 0, 1, 0, 0, 0, 1, 0, /**/ 1, -0.0f, 0, 1, 1, 0, 0, 1, 0};
+
+// ---- VTK legacy ------------------------------------------------------------
+
+std::string vtk_text(const std::string& version, const std::string& body, const std::string& mode = "ASCII") {
+  return "# vtk DataFile Version " + version + "\nmesh\n" + mode + "\n" + body;
+}
+const char* const kVtkSquare = "POINTS 4 float\n0 0 0  1 0 0  0 1 0  1 1 0\n";
+
+TEST(ImportVtk, PolydataBothCellLayouts) {
+  // Version 3.0: a count before each cell; a quad becomes a fan; VERTS and LINES are skipped.
+  const ImportedMesh a = import_mesh(write_text(
+      "old.vtk", vtk_text("3.0", std::string("DATASET POLYDATA\nFIELD FieldData 1\nt 1 1 double\n0.5\n") + kVtkSquare +
+                                     "VERTS 1 2\n1 3\nLINES 1 3\n2 0 1\nPOLYGONS 2 8\n3 0 1 2\n3 1 3 2\n"
+                                     "POINT_DATA 4\nSCALARS s float\nLOOKUP_TABLE default\n1 2 3 4\n")));
+  EXPECT_EQ(a.format, "vtk");
+  ASSERT_EQ(a.mesh.vertex_count(), 4u);
+  EXPECT_EQ(a.mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2}));
+  EXPECT_EQ(a.mesh.positions, (std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}));
+  ASSERT_EQ(a.notices.size(), 2u);
+  EXPECT_NE(a.notices[0].find("VERTS cell"), std::string::npos) << a.notices[0];
+  // Version 5.1: OFFSETS and CONNECTIVITY; one quad as a fan.
+  const ImportedMesh b = import_mesh(write_text(
+      "new.vtk", vtk_text("5.1", std::string("DATASET POLYDATA\n") + kVtkSquare +
+                                     "POLYGONS 2 4\nOFFSETS vtktypeint64\n0 4\nCONNECTIVITY vtktypeint64\n0 1 3 2\n")));
+  EXPECT_EQ(b.mesh.triangles, (std::vector<uint32_t>{0, 1, 3, 0, 3, 2}));
+  EXPECT_TRUE(b.notices.empty());
+  // Triangle strips: the second triangle flipped to keep the winding.
+  const ImportedMesh c = import_mesh(
+      write_text("strip.vtk", vtk_text("4.2", std::string("DATASET POLYDATA\n") + kVtkSquare +
+                                                  "TRIANGLE_STRIPS 1 5\n4 0 1 2 3\n")));
+  EXPECT_EQ(c.mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2}));
+}
+
+TEST(ImportVtk, BinaryAndGzip) {
+  // BINARY version 5.1 with double points and int32 offsets, as a big-endian byte stream.
+  std::string b = vtk_text("5.1", "DATASET POLYDATA\nPOINTS 3 double\n", "BINARY");
+  const auto be = [&](uint64_t u, int bytes) {
+    for (int k = bytes - 1; k >= 0; --k) b += char((u >> (8 * k)) & 0xff);
+  };
+  for (double d : {0.0, 0.0, 0.0, 2.5, 0.0, 0.0, 0.0, -1.0, 0.0}) {
+    uint64_t u;
+    std::memcpy(&u, &d, 8);
+    be(u, 8);
+  }
+  b += "\nPOLYGONS 2 3\nOFFSETS int\n";
+  be(0, 4);
+  be(3, 4);
+  b += "\nCONNECTIVITY vtktypeint64\n";
+  for (int i : {0, 1, 2}) be(uint64_t(i), 8);
+  b += "\n";
+  const ImportedMesh m = import_mesh(write_text("bin.vtk", b));
+  EXPECT_EQ(m.mesh.positions, (std::vector<float>{0, 0, 0, 2.5f, 0, 0, 0, -1, 0}));
+  EXPECT_EQ(m.mesh.triangles, (std::vector<uint32_t>{0, 1, 2}));
+  const std::vector<uint8_t> raw(b.begin(), b.end());
+  EXPECT_EQ(import_mesh(write_bytes("bin_gz.vtk", isc::test::gzip_bytes(raw, 6))).mesh.triangles, m.mesh.triangles);
+}
+
+TEST(ImportVtk, UnstructuredGridCellTypes) {
+  // meshio's layout: CELLS and CELL_TYPES. Triangle, quad, pixel (corners row by row), strip; a line and a tetra skipped.
+  const std::string grid = std::string("DATASET UNSTRUCTURED_GRID\n") + kVtkSquare +
+                           "CELLS 6 27\n3 0 1 2\n4 0 1 3 2\n4 0 1 2 3\n4 0 1 2 3\n2 0 1\n4 0 1 2 3\n"
+                           "CELL_TYPES 6\n5\n9\n8\n6\n3\n10\n";
+  const ImportedMesh m = import_mesh(write_text("grid.vtk", vtk_text("4.2", grid)));
+  EXPECT_EQ(m.mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 0, 1, 3, 0, 3, 2, 0, 1, 3, 0, 3, 2, 0, 1, 2, 1, 3, 2}));
+  ASSERT_EQ(m.notices.size(), 2u);
+  EXPECT_NE(m.notices[0].find("VTK type 3"), std::string::npos) << m.notices[0];
+  EXPECT_NE(m.notices[1].find("VTK type 10"), std::string::npos) << m.notices[1];
+}
+
+TEST(ImportVtk, Errors) {
+  const std::string pd = std::string("DATASET POLYDATA\n") + kVtkSquare;
+  EXPECT_IMPORT_ERROR(write_text("volume.vtk", vtk_text("3.0", "DATASET STRUCTURED_POINTS\nDIMENSIONS 2 2 2\n")),
+                      ErrorCode::VolumeFormat, "STRUCTURED_POINTS is a volume, not a mesh", "isc encode");
+  EXPECT_IMPORT_ERROR(write_text("sgrid.vtk", vtk_text("3.0", "DATASET STRUCTURED_GRID\n")), ErrorCode::VolumeFormat,
+                      "STRUCTURED_GRID is not supported");
+  EXPECT_IMPORT_ERROR(write_text("notvtk.vtk", "solid x\n"), ErrorCode::VolumeFormat, "not a legacy VTK file");
+  EXPECT_IMPORT_ERROR(write_text("order.vtk", vtk_text("3.0", "DATASET POLYDATA\nPOLYGONS 1 4\n3 0 1 2\n")),
+                      ErrorCode::VolumeData, "line 5", "POLYGONS comes before POINTS");
+  EXPECT_IMPORT_ERROR(write_text("range.vtk", vtk_text("3.0", pd + "POLYGONS 1 4\n3 0 1 4\n")), ErrorCode::VolumeData,
+                      "POLYGONS cell 0 names point 4, outside the 4 POINTS");
+  EXPECT_IMPORT_ERROR(write_text("count.vtk", vtk_text("3.0", pd + "POLYGONS 2 8\n3 0 1 2\n9 1 3 2\n")),
+                      ErrorCode::VolumeData, "POLYGONS cell 1 declares 9 points");
+  EXPECT_IMPORT_ERROR(write_text("spare.vtk", vtk_text("3.0", pd + "POLYGONS 1 5\n3 0 1 2 7\n")), ErrorCode::VolumeData,
+                      "its 1 cells use 4 of the 5 integers");
+  EXPECT_IMPORT_ERROR(write_text("two.vtk", vtk_text("3.0", pd + "POLYGONS 1 3\n2 0 1\n")), ErrorCode::VolumeData,
+                      "POLYGONS cell 0 has 2 points (at least 3)");
+  EXPECT_IMPORT_ERROR(
+      write_text("offsets.vtk", vtk_text("5.1", pd + "POLYGONS 2 3\nOFFSETS vtktypeint64\n0 4\nCONNECTIVITY "
+                                                     "vtktypeint64\n0 1 2\n")),
+      ErrorCode::VolumeData, "OFFSETS run from 0 to 4, not from 0 to the 3 CONNECTIVITY values");
+  EXPECT_IMPORT_ERROR(write_text("layout.vtk", vtk_text("5.1", pd + "POLYGONS 2 3\n3 0 1 2\n")), ErrorCode::VolumeData,
+                      "'3' where OFFSETS was expected");
+  EXPECT_IMPORT_ERROR(write_text("nan.vtk", vtk_text("3.0", "DATASET POLYDATA\nPOINTS 1 float\n0 nan 0\n")),
+                      ErrorCode::VolumeData, "vertex 1");
+  EXPECT_IMPORT_ERROR(write_text("word.vtk", vtk_text("3.0", "DATASET POLYDATA\nPOINTS 2 float\n0 1 2 3 x 5\n")),
+                      ErrorCode::VolumeData, "POINTS value 5 = 'x' is not a number");
+  EXPECT_IMPORT_ERROR(write_text("types.vtk", vtk_text("4.2", std::string("DATASET UNSTRUCTURED_GRID\n") + kVtkSquare +
+                                                                  "CELLS 1 4\n3 0 1 2\nCELL_TYPES 2\n5 5\n")),
+                      ErrorCode::VolumeData, "CELL_TYPES 2 differs from the 1 cells of CELLS");
+  EXPECT_IMPORT_ERROR(write_text("tri4.vtk", vtk_text("4.2", std::string("DATASET UNSTRUCTURED_GRID\n") + kVtkSquare +
+                                                                 "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n5\n")),
+                      ErrorCode::VolumeData, "CELLS cell 0 of type 5 has 4 points, not 3");
+  EXPECT_IMPORT_ERROR(write_text("key.vtk", vtk_text("3.0", pd + "NORMALS n float\n")), ErrorCode::VolumeData,
+                      "'NORMALS' is not a DATASET POLYDATA keyword");
+  EXPECT_IMPORT_ERROR(write_text("nopoints.vtk", vtk_text("3.0", "DATASET POLYDATA\n")), ErrorCode::VolumeData,
+                      "no POINTS");
+  // A count far beyond the file allocates nothing.
+  EXPECT_IMPORT_ERROR(write_text("huge.vtk", vtk_text("3.0", "DATASET POLYDATA\nPOINTS 200000000 float\n0 0 0\n")),
+                      ErrorCode::VolumeData, "declares 600000000 values, more than the rest of the file can hold");
+}
 
 TEST(ImportStl, BinaryCornersAreWeldedInFirstUseOrder) {
   const ImportedMesh m = import_mesh(write_bytes("two.stl", binary_stl(kTwo)));

@@ -241,6 +241,66 @@ ImportedMesh read_stl(const std::string& path) {
   return out;
 }
 
+// VTK legacy POLYDATA, the two layouts the fixtures use: vtkPolyDataWriter's
+// BINARY version 5.1 (big-endian float32 POINTS, POLYGONS as OFFSETS and
+// CONNECTIVITY in vtktypeint64) and its ASCII version 4.2 TRIANGLE_STRIPS
+// (a count before each strip; odd triangles flipped).
+ImportedMesh read_vtk_polydata(const std::string& path) {
+  ImportedMesh out;
+  out.source = path;
+  out.format = "vtk";
+  const std::string b = slurp(path);
+  const auto after = [&](const std::string& key) {
+    const size_t at = b.find(key);
+    if (at == std::string::npos) throw std::runtime_error(path + ": no '" + key + "'");
+    return at + key.size();
+  };
+  const auto be = [&](size_t at, int bytes) {
+    uint64_t u = 0;
+    for (int k = 0; k < bytes; ++k) u = (u << 8) | uint8_t(b[at + size_t(k)]);
+    return u;
+  };
+  const size_t n = std::stoul(b.substr(after("\nPOINTS ")));
+  if (b.find("\nBINARY\n") != std::string::npos) {
+    size_t at = b.find('\n', after("\nPOINTS ")) + 1;
+    for (size_t k = 0; k < 3 * n; ++k, at += 4) {
+      const uint32_t u = uint32_t(be(at, 4));
+      float f;
+      std::memcpy(&f, &u, 4);
+      out.mesh.positions.push_back(f);
+    }
+    const size_t cells = std::stoul(b.substr(after("\nPOLYGONS "))) - 1;
+    size_t off = after("OFFSETS vtktypeint64\n"), conn = after("CONNECTIVITY vtktypeint64\n");
+    for (size_t c = 0; c < cells; ++c) {
+      const uint64_t lo = be(off + 8 * c, 8), hi = be(off + 8 * (c + 1), 8);
+      if (hi - lo != 3) throw std::runtime_error(path + ": a polygon that is not a triangle");
+      for (uint64_t k = lo; k < hi; ++k) out.mesh.triangles.push_back(uint32_t(be(conn + 8 * k, 8)));
+    }
+    return out;
+  }
+  std::istringstream in(b.substr(b.find('\n', after("\nPOINTS ")) + 1));
+  for (size_t k = 0; k < 3 * n; ++k) {
+    double v;
+    in >> v;
+    out.mesh.positions.push_back(float(v));
+  }
+  std::istringstream st(b.substr(after("\nTRIANGLE_STRIPS ")));
+  size_t strips, size;
+  st >> strips >> size;
+  for (size_t s = 0; s < strips; ++s) {
+    size_t k;
+    st >> k;
+    std::vector<uint32_t> v(k);
+    for (uint32_t& x : v) st >> x;
+    for (size_t j = 0; j + 2 < k; ++j) {
+      const uint32_t t[3] = {v[j], j % 2 ? v[j + 2] : v[j + 1], j % 2 ? v[j + 1] : v[j + 2]};
+      out.mesh.triangles.insert(out.mesh.triangles.end(), t, t + 3);
+    }
+  }
+  if (!st) throw std::runtime_error(path + ": short TRIANGLE_STRIPS");
+  return out;
+}
+
 ImportedMesh read_mesh_locally(const std::string& path) {
   auto ends = [&](const char* e) {
     return path.size() >= std::strlen(e) && path.compare(path.size() - std::strlen(e), std::string::npos, e) == 0;
@@ -249,6 +309,7 @@ ImportedMesh read_mesh_locally(const std::string& path) {
   if (ends(".wrl")) return read_vrml(path);
   if (ends(".gltf")) return read_gltf(path);
   if (ends(".stl")) return read_stl(path);
+  if (ends(".vtk")) return read_vtk_polydata(path);
   throw std::runtime_error("no test reader for " + path);
 }
 
@@ -576,6 +637,18 @@ TEST(Transcode, StlRoundTrip) {
   if (!exists(p)) GTEST_SKIP() << p << " is absent";
   isc::Volume v = isc::read_volume(p);
   for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m, "isc_transcode_roundtrip.stl");
+}
+
+// Through VTK legacy polydata (isc2vtk's BINARY file, read by vtk2isc's reader).
+TEST(Transcode, VtkRoundTrip) {
+  for (int m : {4, 8, 12}) {
+    SCOPED_TRACE("m = " + std::to_string(m));
+    expect_roundtrip(worked_example(), 100, m, "isc_transcode_roundtrip.vtk");
+  }
+  const std::string p = std::string(ISC_SHARED_DATA) + "/fuel.nii.gz";
+  if (!exists(p)) GTEST_SKIP() << p << " is absent";
+  isc::Volume v = isc::read_volume(p);
+  for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m, "isc_transcode_roundtrip.vtk");
 }
 
 TEST(Transcode, InferredGridOfDecodedMesh) {

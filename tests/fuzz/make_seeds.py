@@ -205,6 +205,20 @@ put("vtk", "rectilinear_short.vtk.gz", gzip.compress(vtk_legacy(
     b"ASCII", b"DATASET RECTILINEAR_GRID\nDIMENSIONS 4 3 2\nX_COORDINATES 4 float\n0 0.5 1 1.5\nY_COORDINATES 3 double\n"
     b"-1 0 1\nZ_COORDINATES 2 int\n3 5\nPOINT_DATA 24\nSCALARS s short\nLOOKUP_TABLE default\n" + ascii_vals), mtime=0))
 
+# ------------------------------------------------------------------ VTK legacy meshes
+square = b"POINTS 4 float\n0 0 0 1 0 0 0 1 0 1 1 0\n"
+put("vtk_mesh", "polydata_30.vtk", vtk_legacy(b"ASCII", b"DATASET POLYDATA\n" + square
+                                            + b"VERTS 1 2\n1 3\nPOLYGONS 2 8\n3 0 1 2\n3 1 3 2\n"))
+put("vtk_mesh", "strips_51_binary.vtk", b"# vtk DataFile Version 5.1\nseed\nBINARY\nDATASET POLYDATA\nPOINTS 4 float\n"
+    + struct.pack(">12f", 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0) + b"\nTRIANGLE_STRIPS 2 4\nOFFSETS vtktypeint64\n"
+    + struct.pack(">2q", 0, 4) + b"\nCONNECTIVITY vtktypeint64\n" + struct.pack(">4q", 0, 1, 2, 3) + b"\n")
+put("vtk_mesh", "grid_42.vtk", vtk_legacy(b"ASCII", b"DATASET UNSTRUCTURED_GRID\n" + square
+                                        + b"CELLS 4 19\n3 0 1 2\n4 0 1 3 2\n4 0 1 2 3\n4 0 1 2 3\n"
+                                        b"CELL_TYPES 4\n5\n9\n8\n10\n"))
+put("vtk_mesh", "grid_binary_gzip.vtk", gzip.compress(vtk_legacy(b"BINARY", b"DATASET UNSTRUCTURED_GRID\nPOINTS 3 double\n"
+    + struct.pack(">9d", 0, 0, 0, 1, 0, 0, 0, 1, 0) + b"\nCELLS 1 4\n" + struct.pack(">4i", 3, 0, 1, 2)
+    + b"\nCELL_TYPES 1\n" + struct.pack(">i", 5) + b"\n"), mtime=0))
+
 # ------------------------------------------------------------------ raw
 put("raw", "64", ramp(64, 1))
 put("raw", "200", ramp(200, 1))

@@ -496,6 +496,17 @@ TEST_F(Limits, StlBinaryCountFarBeyondTheFile) {
   expect_mesh_bounded(this, write("count.stl", b), "268435456 triangles");
 }
 
+TEST_F(Limits, VtkMeshCountsFarBeyondTheFile) {
+  // 2^28 points, and 2^40 connectivity values, declared in files of a hundred bytes.
+  expect_mesh_bounded(this, write("points.vtk", "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\n"
+                                                "POINTS 268435456 double\n0123456789"),
+                      "rest of the file can hold");
+  expect_mesh_bounded(this, write("cells.vtk", "# vtk DataFile Version 5.1\nt\nASCII\nDATASET POLYDATA\n"
+                                               "POINTS 3 float\n0 0 0 1 0 0 0 1 0\nPOLYGONS 2 1099511627776\n"
+                                               "OFFSETS vtktypeint64\n0 1099511627776\nCONNECTIVITY vtktypeint64\n0 1 2\n"),
+                      "rest of the file can hold");
+}
+
 TEST_F(Limits, ObjIndexFarBeyondTheVertices) {
   expect_mesh_bounded(this, write("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2000000000\n"), "2000000000");
 }

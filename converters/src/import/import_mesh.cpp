@@ -205,8 +205,9 @@ ImportedMesh import_mesh(const std::string& path) {
   if (ext == ".obj") return detail::read_obj(path);
   if (ext == ".wrl" || ext == ".vrml") return detail::read_vrml(path);
   if (ext == ".stl") return detail::read_stl(path);
+  if (ext == ".vtk") return detail::read_vtk(path);
   throw Error(detail::kMeshFormatError,
-              path + ": unknown mesh file extension '" + ext + "'; supported: .glb .gltf .obj .wrl .vrml .stl");
+              path + ": unknown mesh file extension '" + ext + "'; supported: .glb .gltf .obj .wrl .vrml .stl .vtk");
 }
 
 }  // namespace isc::convert

@@ -1,6 +1,7 @@
 // The lexer of VTK's legacy files (see vtk_legacy_io.h).
 #include "volume/vtk_legacy_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -46,6 +47,16 @@ std::string Lexer::read_preamble() {
   if (!s_.read_line(&l, 4096) || to_lower(l).rfind("# vtk datafile version", 0) != 0) {
     fail(ErrorCode::VolumeFormat, path_,
          "line 1 = " + quote(l) + " is not '# vtk DataFile Version x.y': not a legacy VTK file");
+  }
+  {
+    // "# vtk DataFile Version 5.1": the major version.
+    const std::vector<std::string> w = split_ws(l);
+    int64_t v = 0;
+    if (w.size() >= 5) {
+      const std::string num = w[4].substr(0, w[4].find('.'));
+      if (!parse_int(num, &v)) v = 0;
+    }
+    major_ = int(std::min<int64_t>(std::max<int64_t>(v, 0), 100));
   }
   std::string title;
   if (!s_.read_line(&title, 4096)) header_error("the file ends before the title line");

@@ -152,6 +152,7 @@ class Lexer {
   // Returns the title (line 2), printable ASCII.
   std::string read_preamble();
   bool binary() const { return binary_; }
+  int version_major() const { return major_; }  // of "Version x.y": 5 and up store cells as OFFSETS + CONNECTIVITY
   Source& source() { return s_; }
   const std::string& path() const { return path_; }
 
@@ -185,6 +186,7 @@ class Lexer {
   std::string path_;
   ErrorCode header_code_, data_code_;
   bool binary_ = false;
+  int major_ = 0;
 };
 
 // Strict parsing of a whole word (a leading '+' allowed), locale-independent.
