@@ -627,29 +627,23 @@ TEST(Transcode, RealVolumeRoundTrip) {
   for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m);
 }
 
-// Through binary STL (a triangle soup: the reader welds the corners back).
-TEST(Transcode, StlRoundTrip) {
+// The worked example and fuel at m = 4, 8, 12 through a mesh file `via`.
+void expect_roundtrips_via(const std::string& via) {
   for (int m : {4, 8, 12}) {
     SCOPED_TRACE("m = " + std::to_string(m));
-    expect_roundtrip(worked_example(), 100, m, "isc_transcode_roundtrip.stl");
+    expect_roundtrip(worked_example(), 100, m, via);
   }
   const std::string p = std::string(ISC_SHARED_DATA) + "/fuel.nii.gz";
   if (!exists(p)) GTEST_SKIP() << p << " is absent";
   isc::Volume v = isc::read_volume(p);
-  for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m, "isc_transcode_roundtrip.stl");
+  for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m, via);
 }
 
+// Through binary STL (a triangle soup: the reader welds the corners back).
+TEST(Transcode, StlRoundTrip) { expect_roundtrips_via("isc_transcode_roundtrip.stl"); }
+
 // Through VTK legacy polydata (isc2vtk's BINARY file, read by vtk2isc's reader).
-TEST(Transcode, VtkRoundTrip) {
-  for (int m : {4, 8, 12}) {
-    SCOPED_TRACE("m = " + std::to_string(m));
-    expect_roundtrip(worked_example(), 100, m, "isc_transcode_roundtrip.vtk");
-  }
-  const std::string p = std::string(ISC_SHARED_DATA) + "/fuel.nii.gz";
-  if (!exists(p)) GTEST_SKIP() << p << " is absent";
-  isc::Volume v = isc::read_volume(p);
-  for (int m : {4, 8, 12}) expect_roundtrip(v, 50, m, "isc_transcode_roundtrip.vtk");
-}
+TEST(Transcode, VtkRoundTrip) { expect_roundtrips_via("isc_transcode_roundtrip.vtk"); }
 
 TEST(Transcode, InferredGridOfDecodedMesh) {
   const std::string p = std::string(ISC_SHARED_DATA) + "/headsq.vti";

@@ -13,7 +13,7 @@
 // External buffers (NAME.bin) are read from FILE's folder.
 import fs from 'node:fs';
 import path from 'node:path';
-import { parseArgs, importPackage, installBrowserShims, countMeshes, checkCounts, fail } from './common.mjs';
+import { parseArgs, importPackage, installBrowserShims, countMeshes, checkCounts, fail, readInput } from './common.mjs';
 
 const TOOL = 'check_gltf';
 const args = parseArgs(TOOL, process.argv.slice(2));
@@ -23,12 +23,7 @@ const THREE = await importPackage(TOOL, 'three');
 
 const file = path.resolve(args.file);
 const dir = path.dirname(file);
-let bytes;
-try {
-  bytes = fs.readFileSync(file);
-} catch (e) {
-  fail(TOOL, `cannot read ${file}: ${e.message}`);
-}
+const bytes = readInput(TOOL, file);
 const isGlb = file.toLowerCase().endsWith('.glb');
 const readExternal = (uri) => fs.readFileSync(path.join(dir, decodeURIComponent(uri)));
 

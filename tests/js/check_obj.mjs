@@ -3,21 +3,15 @@
 // text): the objects, vertices and triangles must be those given on the
 // command line (count semantics: common.mjs countMeshes).
 // Usage: node check_obj.mjs FILE.obj [--vertices N] [--triangles N] [--objects N] [--normals]
-import fs from 'node:fs';
 import path from 'node:path';
-import { parseArgs, importPackage, countMeshes, checkCounts, fail } from './common.mjs';
+import { parseArgs, importPackage, countMeshes, checkCounts, fail, readInput } from './common.mjs';
 
 const TOOL = 'check_obj';
 const args = parseArgs(TOOL, process.argv.slice(2));
 const { OBJLoader } = await importPackage(TOOL, 'three/addons/loaders/OBJLoader.js');
 const THREE = await importPackage(TOOL, 'three');
 
-let text;
-try {
-  text = fs.readFileSync(args.file, 'utf8');
-} catch (e) {
-  fail(TOOL, `cannot read ${args.file}: ${e.message}`);
-}
+const text = readInput(TOOL, args.file, 'utf8');
 let group;
 try {
   group = new OBJLoader().parse(text);

@@ -6,21 +6,15 @@
 // rule (or zero for a triangle of zero area), and no directed edge may occur
 // twice (the surface is an oriented 2-manifold, so its STL is consistently wound).
 // Usage: node check_stl.mjs FILE.stl --vertices N --triangles N [--objects N]
-import fs from 'node:fs';
 import path from 'node:path';
-import { parseArgs, importPackage, fail } from './common.mjs';
+import { parseArgs, importPackage, fail, readInput } from './common.mjs';
 
 const TOOL = 'check_stl';
 const args = parseArgs(TOOL, process.argv.slice(2));
 const { STLLoader } = await importPackage(TOOL, 'three/addons/loaders/STLLoader.js');
 const THREE = await importPackage(TOOL, 'three');
 
-let bytes;
-try {
-  bytes = fs.readFileSync(args.file);
-} catch (e) {
-  fail(TOOL, `cannot read ${args.file}: ${e.message}`);
-}
+const bytes = readInput(TOOL, args.file);
 const head = bytes.subarray(0, 5).toString('latin1');
 if (head === 'solid') fail(TOOL, 'a binary STL header must not start with "solid" (readers take it for ASCII)');
 let geometry;

@@ -4,21 +4,15 @@
 // so no other package is needed): the objects, vertices and triangles must
 // be those given on the command line (count semantics: common.mjs countMeshes).
 // Usage: node check_vrml.mjs FILE.wrl [--vertices N] [--triangles N] [--objects N] [--normals]
-import fs from 'node:fs';
 import path from 'node:path';
-import { parseArgs, importPackage, countMeshes, checkCounts, fail } from './common.mjs';
+import { parseArgs, importPackage, countMeshes, checkCounts, fail, readInput } from './common.mjs';
 
 const TOOL = 'check_vrml';
 const args = parseArgs(TOOL, process.argv.slice(2));
 const { VRMLLoader } = await importPackage(TOOL, 'three/addons/loaders/VRMLLoader.js');
 const THREE = await importPackage(TOOL, 'three');
 
-let text;
-try {
-  text = fs.readFileSync(args.file, 'utf8');
-} catch (e) {
-  fail(TOOL, `cannot read ${args.file}: ${e.message}`);
-}
+const text = readInput(TOOL, args.file, 'utf8');
 let scene;
 try {
   scene = new VRMLLoader().parse(text, path.dirname(path.resolve(args.file)) + path.sep);

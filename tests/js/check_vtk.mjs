@@ -9,21 +9,15 @@
 // here from the file's own lines: one value per triangle, 0, 1, ... in file
 // order, as many objects as given.
 // Usage: node check_vtk.mjs FILE.vtk --vertices N --triangles N [--objects N] [--normals]
-import fs from 'node:fs';
 import path from 'node:path';
-import { parseArgs, importPackage, fail } from './common.mjs';
+import { parseArgs, importPackage, fail, readInput } from './common.mjs';
 
 const TOOL = 'check_vtk';
 const args = parseArgs(TOOL, process.argv.slice(2));
 const { VTKLoader } = await importPackage(TOOL, 'three/addons/loaders/VTKLoader.js');
 const THREE = await importPackage(TOOL, 'three');
 
-let bytes;
-try {
-  bytes = fs.readFileSync(args.file);
-} catch (e) {
-  fail(TOOL, `cannot read ${args.file}: ${e.message}`);
-}
+const bytes = readInput(TOOL, args.file);
 const lines = bytes.subarray(0, 4).toString('latin1') === '# vt' ? bytes.toString('latin1').split('\n', 4) : [];
 if (lines[0] !== '# vtk DataFile Version 3.0') fail(TOOL, `line 1 is '${lines[0]}', not '# vtk DataFile Version 3.0'`);
 if (lines[2] !== 'BINARY' || lines[3] !== 'DATASET POLYDATA') fail(TOOL, `lines 3-4 are not 'BINARY', 'DATASET POLYDATA'`);

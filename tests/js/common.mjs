@@ -1,6 +1,7 @@
 // Shared by the reader checks (check_gltf.mjs, check_obj.mjs, check_vrml.mjs):
 // argument parsing, loading the npm packages with a clear message when
 // `npm ci` has not been run, and counting what three.js loaded.
+import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 
@@ -9,6 +10,15 @@ export const repoRoot = path.resolve(path.dirname(fileURLToPath(import.meta.url)
 export function fail(tool, message) {
   console.error(`${tool}: FAIL: ${message}`);
   process.exit(1);
+}
+
+// The file's bytes (or its text, given an encoding); a failure names the file.
+export function readInput(tool, file, encoding = undefined) {
+  try {
+    return fs.readFileSync(file, encoding);
+  } catch (e) {
+    fail(tool, `cannot read ${file}: ${e.message}`);
+  }
 }
 
 // Imports an npm package installed by `npm ci` (package.json at the repo

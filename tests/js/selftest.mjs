@@ -84,8 +84,8 @@ const stlTris = stlBytes.readUInt32LE(80);
 check('good .stl', 'check_stl.mjs', [stl, '--triangles', String(stlTris)], true);
 check('wrong triangle count', 'check_stl.mjs', [stl, '--triangles', String(stlTris + 1)], false);
 check('wrong vertex count', 'check_stl.mjs', [stl, '--vertices', '1'], false, 'distinct corner positions');
-const variant = (name, edit) => {
-  const b = Buffer.from(stlBytes);
+const variant = (name, edit, source = stlBytes) => {
+  const b = Buffer.from(source);
   edit(b);
   const p = path.join(work, name);
   fs.writeFileSync(p, b);
@@ -111,13 +111,7 @@ const cells = vtkBytes.indexOf('\n', polygons) + 1;  // the first "3 a b c"
 const vtkArgs = ['--triangles', String(stlTris), '--objects', '1'];
 check('good .vtk', 'check_vtk.mjs', [vtk, ...vtkArgs], true);
 check('wrong triangle count', 'check_vtk.mjs', [vtk, '--triangles', String(stlTris - 1)], false, 'triangles');
-const vtkVariant = (name, edit) => {
-  const b = Buffer.from(vtkBytes);
-  edit(b);
-  const p = path.join(work, name);
-  fs.writeFileSync(p, b);
-  return p;
-};
+const vtkVariant = (name, edit) => variant(name, edit, vtkBytes);
 check('a flipped triangle', 'check_vtk.mjs', [vtkVariant('self_flipped.vtk', (b) => {
   const a = b.readInt32BE(cells + 8);
   b.writeInt32BE(b.readInt32BE(cells + 12), cells + 8);
