@@ -1996,6 +1996,93 @@ TEST_F(VolumeReaders, VtkLegacyErrors) {
                       ErrorCode::VolumeData, "huge.vtk", "declares 8000000000 values");
 }
 
+// ================================================================ OpenDX
+
+// An OpenDX file of 2 x 3 x 4 points (N1 N2 N3) with `array` as the array line and `values` after it.
+std::string dx_text(const std::string& array, const std::string& values,
+                    const std::string& head = "object 1 class gridpositions counts 2 3 4\norigin 1 -2 3\n"
+                                              "delta 0.5 0 0\ndelta 0 1 0\ndelta 0.1 0 2\n") {
+  return "# APBS-like comment\n# second comment\n" + head + "object 2 class gridconnections counts 2 3 4\n" + array +
+         "\n" + values + "\nattribute \"dep\" string \"positions\"\nobject \"pot\" class field\n"
+         "component \"positions\" value 1\ncomponent \"data\" value 3\n";
+}
+
+// value(i1, i2, i3) = 100 i1 + 10 i2 + i3, axis 3 fastest, three per line.
+std::string dx_values() {
+  std::string v;
+  int n = 0;
+  for (int i1 = 0; i1 < 2; ++i1)
+    for (int i2 = 0; i2 < 3; ++i2)
+      for (int i3 = 0; i3 < 4; ++i3) v += std::to_string(100 * i1 + 10 * i2 + i3) + (++n % 3 == 0 ? "\n" : "\t");
+  return v;
+}
+
+TEST_F(VolumeReaders, DxOrderTypesAndAffine) {
+  const std::string arr = "object 3 class array type double rank 0 items 24 data follows";
+  const Volume v = isc::read_volume(write("pot.dx", dx_text(arr, dx_values())));
+  EXPECT_EQ(v.format, "dx");
+  ASSERT_EQ(v.dims, (std::array<uint32_t, 3>{4, 3, 2}));  // i along axis 3, k along axis 1
+  EXPECT_EQ(v.type, VoxelType::F64);
+  for (uint32_t k = 0; k < 2; ++k)
+    for (uint32_t j = 0; j < 3; ++j)
+      for (uint32_t i = 0; i < 4; ++i) EXPECT_EQ(v.value(i + 4 * (j + 3 * k)), 100.0 * k + 10 * j + i);
+  const double want[3][4] = {{0.1, 0, 0.5, 1}, {0, 1, 0, -2}, {2, 0, 0, 3}};  // columns: deltas 3, 2, 1
+  expect_affine(v.affine, want, 0);
+  EXPECT_EQ(v.description, "APBS-like comment; second comment");
+  EXPECT_TRUE(v.units.empty());
+  // Quoted two-word types, gzip, and a file recognised by its content.
+  const std::string quoted =
+      dx_text("object 3 class array type \"unsigned short\" rank 0 items 24 data follows", dx_values());
+  const Volume u = isc::read_volume(write("u.dx.gz", gzip(Bytes(quoted.begin(), quoted.end()))));
+  EXPECT_EQ(u.type, VoxelType::U16);
+  for (size_t p = 0; p < 24; ++p) EXPECT_EQ(u.value(p), v.value(p));
+  const Volume s = isc::read_volume(write("pot.data", dx_text("object 3 class array type \"signed byte\" rank 0 "
+                                                               "items 24 data follows",
+                                                               "0 1 2 3 4 5 6 7 8 9 10 11 -1 -2 -3 -4 -5 -6 -7 -8 -9 "
+                                                               "-10 -11 -128")));
+  EXPECT_EQ(s.type, VoxelType::I8);
+  EXPECT_EQ(s.value(23), -128.0);
+}
+
+TEST_F(VolumeReaders, DxErrors) {
+  const std::string arr = "object 3 class array type float rank 0 items 24 data follows";
+  const std::string v = dx_values();
+  EXPECT_VOLUME_ERROR(write("none.dx", "# only a comment\n"), ErrorCode::VolumeFormat, "none.dx",
+                      "no 'object ... class gridpositions'");
+  EXPECT_VOLUME_ERROR(write("counts.dx", dx_text(arr, v, "object 1 class gridpositions counts 2 0 4\n")),
+                      ErrorCode::VolumeHeader, "counts.dx", "line 3", "count 2 = '0'");
+  EXPECT_VOLUME_ERROR(write("conn.dx", "object 1 class gridpositions counts 2 3 4\norigin 0 0 0\ndelta 1 0 0\n"
+                                       "delta 0 1 0\ndelta 0 0 1\nobject 2 class gridconnections counts 2 3 5\n"),
+                      ErrorCode::VolumeHeader, "conn.dx", "line 6", "differ from the gridpositions counts");
+  EXPECT_VOLUME_ERROR(write("delta.dx", dx_text(arr, v, "object 1 class gridpositions counts 2 3 4\norigin 0 0 0\n"
+                                                        "delta 1 0 0\ndelta 0 1 0\n")),
+                      ErrorCode::VolumeHeader, "delta.dx", "after 2 of the 3 delta lines");
+  EXPECT_VOLUME_ERROR(write("nan.dx", dx_text(arr, v, "object 1 class gridpositions counts 2 3 4\norigin 0 nan 0\n")),
+                      ErrorCode::VolumeHeader, "nan.dx", "origin component 2", "finite");
+  EXPECT_VOLUME_ERROR(write("flat.dx", dx_text(arr, v, "object 1 class gridpositions counts 2 3 4\norigin 0 0 0\n"
+                                                       "delta 1 0 0\ndelta 2 0 0\ndelta 0 0 1\n")),
+                      ErrorCode::VolumeHeader, "flat.dx", "linearly dependent");
+  EXPECT_VOLUME_ERROR(write("type.dx", dx_text("object 3 class array type hyper rank 0 items 24 data follows", v)),
+                      ErrorCode::VolumeHeader, "type.dx", "array type 'hyper'");
+  EXPECT_VOLUME_ERROR(write("rank.dx", dx_text("object 3 class array type float rank 1 shape 3 items 24 data follows", v)),
+                      ErrorCode::VolumeHeader, "rank.dx", "vectors or tensors");
+  EXPECT_VOLUME_ERROR(write("items.dx", dx_text("object 3 class array type float rank 0 items 23 data follows", v)),
+                      ErrorCode::VolumeHeader, "items.dx", "items 23 differ from the 24 grid points");
+  EXPECT_VOLUME_ERROR(write("bin.dx", dx_text("object 3 class array type float rank 0 items 24 binary data follows", v)),
+                      ErrorCode::VolumeHeader, "bin.dx", "binary OpenDX arrays are not supported");
+  EXPECT_VOLUME_ERROR(write("file.dx", dx_text("object 3 class array type float rank 0 items 24 data file x.bin,0", v)),
+                      ErrorCode::VolumeHeader, "file.dx", "'data follows' is");
+  EXPECT_VOLUME_ERROR(write("few.dx", dx_text(arr, "1 2 3") + std::string(64, ' ')), ErrorCode::VolumeData, "few.dx",
+                      "value 4 = 'attribute'");
+  EXPECT_VOLUME_ERROR(write("range.dx", dx_text("object 3 class array type byte rank 0 items 24 data follows", "1 300 2" + v)),
+                      ErrorCode::VolumeData, "range.dx", "value 2 = '300'", "type u8");
+  EXPECT_VOLUME_ERROR(write("key.dx", dx_text(arr, v) + "frobnicate 1\n"), ErrorCode::VolumeHeader, "key.dx",
+                      "'frobnicate' is not an OpenDX keyword");
+  EXPECT_VOLUME_ERROR(write("nodata.dx", "object 1 class gridpositions counts 2 3 4\norigin 0 0 0\ndelta 1 0 0\n"
+                                         "delta 0 1 0\ndelta 0 0 1\n"),
+                      ErrorCode::VolumeHeader, "nodata.dx", "no 'object ... class array'");
+}
+
 // ================================================================ raw + dispatch
 
 TEST_F(VolumeReaders, Raw) {

@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   CLI::App* encode = app.add_subcommand("encode", "Encode isosurfaces of a volume into an .isc file");
   encode->add_option("input", enc.input,
                      "Volume: .nii, .nii.gz, .nrrd, .nhdr, .mhd, .mha, .vti, MRC/CCP4 maps (.mrc, .mrcs, .map, .ccp4, "
-                     ".rec, also .gz), Gaussian cube (.cube, .cub, also .gz), VTK legacy (.vtk, also .gz), a DICOM series (its directory or one of its files), or raw voxels with "
+                     ".rec, also .gz), Gaussian cube (.cube, .cub, also .gz), VTK legacy (.vtk, also .gz), OpenDX (.dx, also .gz), a DICOM series (its directory or one of its files), or raw voxels with "
                      "--raw-dims")
       ->required();
   encode->add_option("-o,--output", enc.output, "Output .isc file")->required();

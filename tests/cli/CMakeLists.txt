@@ -76,10 +76,13 @@ if(Python3_Interpreter_FOUND)
   #         of two real maps of python3-griddataformats);
   #   cube  ASE (cube files it writes, read back by it);
   #   vtk   teem (real volumes it writes as legacy VTK, read back by it) and
-  #         VTK (the files of tests/cli/vtk_fixtures, with VTK's readings).
+  #         VTK (the files of tests/cli/vtk_fixtures, with VTK's readings);
+  #   dx    GridDataFormats (OpenDX files it writes, a real X-ray map among
+  #         them, and the two it ships, read back by it).
   foreach(check IN ITEMS "mrc|MRC/CCP4 maps checked against mrcfile and gemmi"
                          "cube|cube files checked against ASE"
-                         "vtk|VTK legacy files checked against teem and VTK")
+                         "vtk|VTK legacy files checked against teem and VTK"
+                         "dx|OpenDX files checked against GridDataFormats")
     string(REPLACE "|" ";" fields "${check}")
     list(GET fields 0 format)
     list(GET fields 1 summary)

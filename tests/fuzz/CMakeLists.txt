@@ -10,7 +10,7 @@
 # (§6.4); transcode a small volume (its decoded mesh re-coded exactly) or an
 # OBJ mesh (fuzz_transcode.cpp); nifti_pair and detached write a header and its data file (.hdr/.img,
 # NRRD "data file:", MetaImage ElementDataFile).
-set(ISC_FUZZ_TARGETS isc nifti nrrd metaimage vti mrc cube vtk raw roundtrip codec2 nifti_pair detached)
+set(ISC_FUZZ_TARGETS isc nifti nrrd metaimage vti mrc cube vtk dx raw roundtrip codec2 nifti_pair detached)
 if(TARGET isc_convert)
   list(APPEND ISC_FUZZ_TARGETS gltf obj vrml stl vtk_mesh dicom transcode)
 endif()

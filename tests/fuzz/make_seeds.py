@@ -205,6 +205,20 @@ put("vtk", "rectilinear_short.vtk.gz", gzip.compress(vtk_legacy(
     b"ASCII", b"DATASET RECTILINEAR_GRID\nDIMENSIONS 4 3 2\nX_COORDINATES 4 float\n0 0.5 1 1.5\nY_COORDINATES 3 double\n"
     b"-1 0 1\nZ_COORDINATES 2 int\n3 5\nPOINT_DATA 24\nSCALARS s short\nLOOKUP_TABLE default\n" + ascii_vals), mtime=0))
 
+# ------------------------------------------------------------------ OpenDX
+
+
+def dx(type_, values, extra=""):
+    return ("# seed\nobject 1 class gridpositions counts 2 3 4\norigin 1 -2 3\ndelta 0.5 0 0\ndelta 0 1 0\n"
+            "delta 0.1 0 2\nobject 2 class gridconnections counts 2 3 4\n"
+            "object 3 class array type %s rank 0 items 24 data follows\n%s\nattribute \"dep\" string \"positions\"\n"
+            "object \"density\" class field\ncomponent \"positions\" value 1\n%s" % (type_, values, extra))
+
+
+put("dx", "double.dx", dx("double", "\n".join("%.6f %.6f %.6f" % (i, i + 0.5, -i) for i in range(8))))
+put("dx", "quoted_ushort.dx", dx('"unsigned short"', " ".join(str(i * 3) for i in range(24))))
+put("dx", "byte.dx.gz", gzip.compress(dx("byte", "\n".join(str(i * 10) for i in range(24))).encode(), mtime=0))
+
 # ------------------------------------------------------------------ VTK legacy meshes
 square = b"POINTS 4 float\n0 0 0 1 0 0 0 1 0 1 1 0\n"
 put("vtk_mesh", "polydata_30.vtk", vtk_legacy(b"ASCII", b"DATASET POLYDATA\n" + square

@@ -234,6 +234,14 @@ TEST_F(Limits, VtkLegacyDeclaringHuge) {
   expect_volume_bounded(write("huge.vtk.gz", gzip_bytes(Bytes(text.begin(), text.end()))), "gzip data can hold");
 }
 
+TEST_F(Limits, DxDeclaringHuge) {
+  // 32768 x 32768 x 16 points declared in a 200-byte OpenDX file: refused before allocating.
+  const std::string text =
+      "object 1 class gridpositions counts 32768 32768 16\norigin 0 0 0\ndelta 1 0 0\ndelta 0 1 0\ndelta 0 0 1\n"
+      "object 3 class array type float rank 0 items 17179869184 data follows\n1 2 3\n";
+  expect_volume_bounded(write("huge.dx", Bytes(text.begin(), text.end())), "rest of the file can hold");
+}
+
 TEST_F(Limits, NrrdDeclaringHugeRaw) {
   expect_volume_bounded(
       write("huge.nrrd", std::string("NRRD0004\ntype: double\ndimension: 3\nsizes: 32768 32768 16\nencoding: raw\nendian: little\n\n") +

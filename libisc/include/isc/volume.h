@@ -1,5 +1,5 @@
 // Regular-grid volumes and their readers (NIfTI-1, NRRD, MetaImage, VTK XML
-// ImageData, VTK legacy, MRC2014/CCP4 maps, Gaussian cube files, raw). Readers are safe for untrusted input: every header field
+// ImageData, VTK legacy, OpenDX, MRC2014/CCP4 maps, Gaussian cube files, raw). Readers are safe for untrusted input: every header field
 // is checked before allocation, and a malformed header throws isc::Error with
 // ErrorCode::VolumeHeader naming the file and the field.
 #ifndef ISC_VOLUME_H
@@ -38,7 +38,7 @@ struct Volume {
   // stay in stored units, isovalues are given in stored units.
   double scale_slope = 1.0, scale_inter = 0.0;
   std::string source;    // file name the volume came from
-  std::string format;    // "nifti", "nrrd", "metaimage", "vti", "vtk", "mrc", "cube", "raw"
+  std::string format;    // "nifti", "nrrd", "metaimage", "vti", "vtk", "dx", "mrc", "cube", "raw"
   std::string units;     // spatial units, e.g. "mm" ("angstrom" for MRC and cube files), or empty when unknown
   std::string modality;     // when the header names one (MetaImage Modality), else empty
   std::string description;  // free-text header description (NIfTI descrip), else empty
@@ -66,7 +66,7 @@ struct RawLayout {
 struct VolumeReadOptions {
   // When set, the input is read as raw voxels with this layout, whatever its
   // name. Otherwise the format is chosen by extension (.nii, .nii.gz, .nrrd,
-  // .nhdr, .mhd, .mha, .vti; VTK legacy .vtk, MRC2014/CCP4 .mrc, .mrcs, .map,
+  // .nhdr, .mhd, .mha, .vti; VTK legacy .vtk, OpenDX .dx, MRC2014/CCP4 .mrc, .mrcs, .map,
   // .ccp4, .rec and Gaussian cube .cube, .cub, each also with .gz) and checked against the
   // file's magic; a file with another extension is recognised by its contents
   // (not a cube file: its text has no magic).

@@ -169,7 +169,7 @@ void Volume::value_range(double* lo, double* hi) const {
 namespace {
 
 // Guesses the format of a file whose extension is not recognised.
-enum class Sniffed { Unknown, Nifti, Nrrd, MetaImage, Vti, Mrc, VtkLegacy };
+enum class Sniffed { Unknown, Nifti, Nrrd, MetaImage, Vti, Mrc, VtkLegacy, Dx };
 
 Sniffed sniff(const std::string& path) {
   InputFile f(path);
@@ -185,6 +185,7 @@ Sniffed sniff(const std::string& path) {
     if (sz == 348 || sz == 0x5C010000) return Sniffed::Nifti;
   }
   if (s.find("<VTKFile") != std::string::npos) return Sniffed::Vti;
+  if (s.find("class gridpositions") != std::string::npos) return Sniffed::Dx;  // OpenDX
   const std::string t = trim(s.substr(0, 64));
   for (const char* key : {"ObjectType", "NDims", "Comment", "TransformType"}) {
     if (t.compare(0, std::strlen(key), key) == 0) return Sniffed::MetaImage;
@@ -209,6 +210,7 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
   };
   if (named({".cube", ".cub"})) return read_cube(path);
   if (named({".vtk"})) return read_vtk_legacy(path);
+  if (named({".dx"})) return read_dx(path);
   if (named({".mrc", ".mrcs", ".map", ".ccp4", ".rec"})) return read_mrc(path);
   switch (sniff(path)) {
     case Sniffed::Nifti: return read_nifti(path);
@@ -217,11 +219,12 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
     case Sniffed::Vti: return read_vti(path);
     case Sniffed::Mrc: return read_mrc(path);
     case Sniffed::VtkLegacy: return read_vtk_legacy(path);
+    case Sniffed::Dx: return read_dx(path);
     case Sniffed::Unknown: break;
   }
   fail(ErrorCode::VolumeFormat, path,
        "unknown volume format: the extension is none of .nii, .nii.gz, .hdr, .nrrd, .nhdr, .mhd, .mha, "
-       ".vti, .vtk, .mrc, .mrcs, .map, .ccp4, .rec, .cube, .cub (each of the last eight also .gz) and the contents match "
+       ".vti, .vtk, .dx, .mrc, .mrcs, .map, .ccp4, .rec, .cube, .cub (each of the last nine also .gz) and the contents match "
        "none of them (use a raw layout to read raw voxels)");
 }
 

@@ -202,6 +202,7 @@ Volume read_vti(const std::string& path);
 Volume read_mrc(const std::string& path);
 Volume read_cube(const std::string& path);
 Volume read_vtk_legacy(const std::string& path);
+Volume read_dx(const std::string& path);
 Volume read_raw(const std::string& path, const RawLayout& layout);
 
 }  // namespace volume_detail
