@@ -30,7 +30,7 @@ target_include_directories(isc_convert_tools
 target_link_libraries(isc_convert_tools PUBLIC isc_convert PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json isc_warnings)
 
 # Named commands: thin entry points onto the drivers (converters/tools/<name>.cpp).
-foreach(name isc2gltf isc2obj isc2vrml isc2stl isc2vtk obj2isc gltf2isc vrml2isc stl2isc vtk2isc)
+foreach(name isc2gltf isc2obj isc2vrml isc2stl isc2vtk obj2isc gltf2isc vrml2isc stl2isc vtk2isc ply2isc)
   add_executable(${name} tools/${name}.cpp)
   target_link_libraries(${name} PRIVATE isc_convert_tools isc_warnings)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

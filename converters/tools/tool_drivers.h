@@ -55,6 +55,7 @@ ImportToolSpec gltf2isc_spec();
 ImportToolSpec vrml2isc_spec();
 ImportToolSpec stl2isc_spec();
 ImportToolSpec vtk2isc_spec();
+ImportToolSpec ply2isc_spec();
 
 // `isc convert IN OUT [options]`: argv[0] is "convert". .isc input -> the
 // exporter of OUT's extension; mesh input -> the importer of IN's extension.

@@ -52,6 +52,10 @@ ImportToolSpec vtk2isc_spec() {
           {".vtk"}, "Input .vtk file"};
 }
 
+ImportToolSpec ply2isc_spec() {
+  return {"ply2isc", "ply2isc: convert a PLY mesh (ASCII or binary) into an .isc file", {".ply"}, "Input .ply file"};
+}
+
 int run_convert(int argc, char** argv) {
   // IN and OUT are the first two arguments with a mesh or .isc extension, so
   // that options may come first (their values, numbers and words, have none).
@@ -61,7 +65,7 @@ int run_convert(int argc, char** argv) {
     const std::string e = ext(argv[i]);
     const bool file =
         e == ".isc" || e == ".glb" || e == ".gltf" || e == ".obj" || e == ".wrl" || e == ".vrml" || e == ".stl" ||
-                      e == ".vtk";
+                      e == ".vtk" || e == ".ply";
     if (argv[i][0] != '-' && file) pos.push_back(argv[i]);
   }
   if (pos.size() >= 2) {
@@ -78,14 +82,15 @@ int run_convert(int argc, char** argv) {
       if (in == ".wrl" || in == ".vrml") return run_import_tool(argc, argv, vrml2isc_spec());
       if (in == ".stl") return run_import_tool(argc, argv, stl2isc_spec());
       if (in == ".vtk") return run_import_tool(argc, argv, vtk2isc_spec());
+      if (in == ".ply") return run_import_tool(argc, argv, ply2isc_spec());
     }
   }
   std::fprintf(stderr,
-               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj, .wrl/.vrml, .stl or\n"
-               "  .vtk (a VTK volume is encoded with isc encode)\n"
+               "isc convert: error: need IN OUT with one side .isc and the other .glb, .gltf, .obj, .wrl/.vrml, .stl,\n"
+               "  .vtk (a VTK volume is encoded with isc encode) or (input only; isc decode writes it) .ply\n"
                "  isc convert IN.isc OUT.glb|.gltf|.obj|.wrl|.stl|.vtk [--normals] [--scale S] [--surface N] [--opacity A]\n"
                "      [--z-up] [--force]\n"
-               "  isc convert IN.obj|.gltf|.glb|.wrl|.stl|.vtk OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
+               "  isc convert IN.obj|.gltf|.glb|.wrl|.stl|.vtk|.ply OUT.isc [--method auto|transcode|resample] [--tbits M] [--reorient]\n"
                "      [--force]\n");
   return kExitUsage;
 }

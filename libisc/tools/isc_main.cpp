@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 #ifdef ISC_HAVE_CONVERT
   app.add_subcommand("convert",
-                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl/.stl/.vtk, or .obj/.gltf/.glb/.wrl/.stl/.vtk -> .isc "
+                     "Convert IN OUT by extension: .isc -> .glb/.gltf/.obj/.wrl/.stl/.vtk, or .obj/.gltf/.glb/.wrl/.stl/.vtk/.ply -> .isc "
                      "(see 'isc convert --help')")
       ->allow_extras();
 #endif

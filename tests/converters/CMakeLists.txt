@@ -134,20 +134,22 @@ if(TARGET isc2stl AND TARGET stl2isc AND EXISTS ${CMAKE_SOURCE_DIR}/../shared/da
                        FIXTURES_REQUIRED isc_readers_fuel LABELS "converters;readers" TIMEOUT 300)
 endif()
 
-# VTK legacy meshes written by meshio (UNSTRUCTURED_GRID, versions 4.2 and 5.1,
-# BINARY and ASCII) must transcode exactly through vtk2isc. Debian's Python has
-# meshio (python3-meshio); another one first on PATH may not.
+# Meshes written by meshio must transcode exactly: VTK legacy UNSTRUCTURED_GRID
+# (versions 4.2 and 5.1, BINARY and ASCII) through vtk2isc, PLY (binary and
+# ASCII) through ply2isc. Debian's Python has meshio (python3-meshio); another
+# one first on PATH may not.
 if(EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
 find_package(Python3 COMPONENTS Interpreter)
-if(TARGET vtk2isc AND TARGET obj2isc AND Python3_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz)
-  add_test(NAME converters.readers.vtk_third_party
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/vtk_third_party.py ${CMAKE_BINARY_DIR}/bin
-                   ${ISC_READERS_WORK}/fuel.isc ${ISC_READERS_WORK}/vtk_third_party)
-  set_tests_properties(converters.readers.vtk_third_party PROPERTIES
+if(TARGET vtk2isc AND TARGET ply2isc AND TARGET obj2isc AND Python3_EXECUTABLE AND
+   EXISTS ${CMAKE_SOURCE_DIR}/../shared/data/fuel.nii.gz)
+  add_test(NAME converters.readers.meshio_third_party
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/meshio_third_party.py ${CMAKE_BINARY_DIR}/bin
+                   ${ISC_READERS_WORK}/fuel.isc ${ISC_READERS_WORK}/meshio_third_party)
+  set_tests_properties(converters.readers.meshio_third_party PROPERTIES
                        FIXTURES_REQUIRED isc_readers_fuel LABELS "converters;readers" TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* meshio VTK files transcoded exactly, 0 failed"
+                       PASS_REGULAR_EXPRESSION "[1-9][0-9]* meshio files transcoded exactly, 0 failed"
                        SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endif()
 

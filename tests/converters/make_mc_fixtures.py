@@ -3,7 +3,8 @@
 
 The meshes are made from real volumes of ../shared/data by VTK (vtkMarchingCubes, vtkFlyingEdges3D,
 vtkContourFilter) and scikit-image (measure.marching_cubes), and written by VTK's own writers
-(vtkOBJWriter, vtkSTLWriter, vtkPolyDataWriter, vtkVRMLExporter, vtkGLTFExporter) or, for scikit-image, as OBJ
+(vtkOBJWriter, vtkSTLWriter, vtkPolyDataWriter, vtkPLYWriter, vtkVRMLExporter, vtkGLTFExporter) or, for
+scikit-image, as OBJ
 with 9 significant
 digits. fixtures.json records, per mesh, the source volume, the crop, the isovalue, the grid
 (origin, spacing, dims of the volume the mesh was made from), the generator's inside rule and the
@@ -125,6 +126,14 @@ def write_vtk(pd, writer, path):
         w.SetFileName(path)
         w.Write()
         return
+    if writer == "vtkPLYWriter-big-endian":
+        w = vtk.vtkPLYWriter()
+        w.SetFileTypeToBinary()
+        w.SetDataByteOrderToBigEndian()
+        w.SetInputData(pd)
+        w.SetFileName(path)
+        w.Write()
+        return
     if writer in ("vtkOBJWriter", "vtkSTLWriter"):
         w = vtk.vtkOBJWriter() if writer == "vtkOBJWriter" else vtk.vtkSTLWriter()
         if writer == "vtkSTLWriter":
@@ -186,6 +195,7 @@ FIXTURES = [
     ("fuel_fe_iso50.vtk", "fuel.nii.gz", None, None, 50, "vtkFlyingEdges3D", "vtkPolyDataWriter"),
     ("fuel_mc_iso150_strips.vtk", "fuel.nii.gz", None, None, 150, "vtkMarchingCubes",
      "vtkPolyDataWriter-strips-4.2-ascii"),
+    ("fuel_fe_iso150.ply", "fuel.nii.gz", None, None, 150, "vtkFlyingEdges3D", "vtkPLYWriter-big-endian"),
     ("fuel_ski_iso50.obj", "fuel.nii.gz", None, None, 50, "skimage", "obj9"),
     ("fuel_ski_iso150_nodegen.obj", "fuel.nii.gz", None, None, 150, "skimage-nodegen", "obj9"),
     ("headsq_mc_iso500.obj", "headsq.vti", (0, 0, 0), (32, 32, 40), 500, "vtkMarchingCubes", "vtkOBJWriter"),

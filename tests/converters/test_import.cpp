@@ -525,7 +525,7 @@ TEST(ImportGltf, MissingFile) {
 }
 
 TEST(ImportMesh, UnknownExtension) {
-  EXPECT_IMPORT_ERROR(write_text("mesh.ply", "ply\n"), ErrorCode::VolumeFormat, ".ply", ".obj", ".stl");
+  EXPECT_IMPORT_ERROR(write_text("mesh.3mf", "3mf\n"), ErrorCode::VolumeFormat, ".3mf", ".obj", ".stl", ".vtk", ".ply");
 }
 
 // ---- STL ----------------------------------------------------------------------
@@ -664,6 +664,84 @@ TEST(ImportVtk, Errors) {
   // A count far beyond the file allocates nothing.
   EXPECT_IMPORT_ERROR(write_text("huge.vtk", vtk_text("3.0", "DATASET POLYDATA\nPOINTS 200000000 float\n0 0 0\n")),
                       ErrorCode::VolumeData, "declares 600000000 values, more than the rest of the file can hold");
+}
+
+// ---- PLY -------------------------------------------------------------------
+
+TEST(ImportPly, AsciiWithExtraPropertiesAndElements) {
+  // Normals and colours skipped, a quad as a fan, an 'edge' element skipped with a notice.
+  const std::string text =
+      "ply\r\nformat ascii 1.0\r\ncomment made by hand\r\nelement vertex 4\r\nproperty float x\r\nproperty float y\r\n"
+      "property float z\r\nproperty float nx\r\nproperty uchar red\r\nproperty list uchar float extra\r\n"
+      "element face 2\r\nproperty uchar flags\r\nproperty list uchar int vertex_indices\r\nelement edge 1\r\n"
+      "property int vertex1\r\nproperty int vertex2\r\nend_header\r\n"
+      "0 0 0 1 255 2 0.5 0.5\r\n1 0 0 1 255 0\r\n0 1 0 1 255 1 7\r\n1 1 0 1 255 0\r\n"
+      "9 3 0 1 2\r\n9 4 1 3 2 0\r\n0 1\r\n";
+  const ImportedMesh m = import_mesh(write_text("extra.ply", text));
+  EXPECT_EQ(m.format, "ply");
+  EXPECT_EQ(m.mesh.positions, (std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0}));
+  EXPECT_EQ(m.mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 1, 3, 2, 1, 2, 0}));
+  ASSERT_EQ(m.notices.size(), 1u);
+  EXPECT_NE(m.notices[0].find("'edge' element"), std::string::npos) << m.notices[0];
+}
+
+TEST(ImportPly, BinaryBothByteOrders) {
+  for (bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big-endian" : "little-endian");
+    std::string b = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+                    " 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+                    "element face 1\nproperty list uint8 uint32 vertex_index\nend_header\n";
+    const auto put = [&](uint64_t u, int n) {
+      for (int k = 0; k < n; ++k) b += char((u >> (8 * (big ? n - 1 - k : k))) & 0xff);
+    };
+    for (double d : {0.0, 0.0, 0.0, 2.5, 0.0, 0.0, 0.0, -1.0, 0.0}) {
+      uint64_t u;
+      std::memcpy(&u, &d, 8);
+      put(u, 8);
+    }
+    b += char(3);
+    for (int i : {0, 1, 2}) put(uint64_t(i), 4);
+    const ImportedMesh m = import_mesh(write_text(big ? "be.ply" : "le.ply", b));
+    EXPECT_EQ(m.mesh.positions, (std::vector<float>{0, 0, 0, 2.5f, 0, 0, 0, -1, 0}));
+    EXPECT_EQ(m.mesh.triangles, (std::vector<uint32_t>{0, 1, 2}));
+  }
+}
+
+TEST(ImportPly, Errors) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string verts = "0 0 0\n1 0 0\n0 1 0\n";
+  EXPECT_IMPORT_ERROR(write_text("magic.ply", "plx\n"), ErrorCode::VolumeFormat, "not a PLY file");
+  EXPECT_IMPORT_ERROR(write_text("format.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n"),
+                      ErrorCode::VolumeData, "header line 2", "binary_middle_endian");
+  EXPECT_IMPORT_ERROR(write_text("noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), ErrorCode::VolumeData,
+                      "ends before 'end_header'");
+  EXPECT_IMPORT_ERROR(write_text("type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\n"),
+                      ErrorCode::VolumeData, "header line 4", "'half' is not a PLY type");
+  EXPECT_IMPORT_ERROR(write_text("prop.ply", "ply\nformat ascii 1.0\nproperty float x\n"), ErrorCode::VolumeData,
+                      "header line 3", "a property before any element");
+  EXPECT_IMPORT_ERROR(write_text("key.ply", "ply\nformat ascii 1.0\nelements vertex 1\n"), ErrorCode::VolumeData,
+                      "'elements' is not a PLY header keyword");
+  EXPECT_IMPORT_ERROR(write_text("noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                            "property float y\nend_header\n0 0\n"),
+                      ErrorCode::VolumeData, "header line 3", "no property z");
+  EXPECT_IMPORT_ERROR(write_text("noidx.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                              "property float y\nproperty float z\nelement face 1\nproperty int a\n"
+                                              "end_header\n" + verts + "1\n"),
+                      ErrorCode::VolumeData, "header line 7", "no list property vertex_indices");
+  EXPECT_IMPORT_ERROR(write_text("range.ply", head + verts + "3 0 1 3\n"), ErrorCode::VolumeData,
+                      "face 0 names vertex 3, outside the 3 vertices", "line 13");
+  EXPECT_IMPORT_ERROR(write_text("two.ply", head + verts + "2 0 1\n"), ErrorCode::VolumeData,
+                      "face 0 has 2 points (at least 3)");
+  EXPECT_IMPORT_ERROR(write_text("word.ply", head + "0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n"), ErrorCode::VolumeData,
+                      "vertex 1 y: 'x' is not a number", "line 11");
+  EXPECT_IMPORT_ERROR(write_text("short.ply", head + verts + "3 0 1"), ErrorCode::VolumeData,
+                      "the file ends within face 0 index");
+  EXPECT_IMPORT_ERROR(write_text("nan.ply", head + "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"), ErrorCode::VolumeData,
+                      "vertex 2");
+  EXPECT_IMPORT_ERROR(write_text("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 200000000\n"
+                                             "property float x\nproperty float y\nproperty float z\nend_header\n1234"),
+                      ErrorCode::VolumeData, "header line 3", "more than the 4 bytes after the header can hold");
 }
 
 TEST(ImportStl, BinaryCornersAreWeldedInFirstUseOrder) {

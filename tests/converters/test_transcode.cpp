@@ -34,6 +34,7 @@
 #include "isc/convert/mesh_import.h"
 #include "isc/convert/mesh_to_isc.h"
 #include "isc/isc.h"
+#include "isc/mesh_io.h"
 #include "transcode/transcode.h"
 
 #ifndef ISC_SOURCE_DIR
@@ -301,6 +302,42 @@ ImportedMesh read_vtk_polydata(const std::string& path) {
   return out;
 }
 
+// Binary PLY as the fixture's vtkPLYWriter writes it: float x y z (the only
+// vertex properties), faces as "list uchar int vertex_indices", either byte order.
+ImportedMesh read_ply_binary(const std::string& path) {
+  ImportedMesh out;
+  out.source = path;
+  out.format = "ply";
+  const std::string b = slurp(path);
+  const size_t end = b.find("end_header\n");
+  if (end == std::string::npos) throw std::runtime_error(path + ": no end_header");
+  const std::string head = b.substr(0, end);
+  const bool big = head.find("format binary_big_endian 1.0") != std::string::npos;
+  if (!big && head.find("format binary_little_endian 1.0") == std::string::npos) {
+    throw std::runtime_error(path + ": not binary PLY");
+  }
+  const size_t nv = std::stoul(head.substr(head.find("element vertex ") + 15));
+  const size_t nf = std::stoul(head.substr(head.find("element face ") + 13));
+  size_t at = end + 11;
+  const auto u32 = [&](size_t p) {
+    uint32_t u = 0;
+    for (int k = 0; k < 4; ++k) u = (u << 8) | uint8_t(b[p + size_t(big ? k : 3 - k)]);
+    return u;
+  };
+  for (size_t k = 0; k < 3 * nv; ++k, at += 4) {
+    const uint32_t u = u32(at);
+    float f;
+    std::memcpy(&f, &u, 4);
+    out.mesh.positions.push_back(f);
+  }
+  for (size_t f = 0; f < nf; ++f) {
+    const size_t n = uint8_t(b[at++]);
+    if (n != 3) throw std::runtime_error(path + ": a face that is not a triangle");
+    for (size_t k = 0; k < 3; ++k, at += 4) out.mesh.triangles.push_back(u32(at));
+  }
+  return out;
+}
+
 ImportedMesh read_mesh_locally(const std::string& path) {
   auto ends = [&](const char* e) {
     return path.size() >= std::strlen(e) && path.compare(path.size() - std::strlen(e), std::string::npos, e) == 0;
@@ -310,6 +347,7 @@ ImportedMesh read_mesh_locally(const std::string& path) {
   if (ends(".gltf")) return read_gltf(path);
   if (ends(".stl")) return read_stl(path);
   if (ends(".vtk")) return read_vtk_polydata(path);
+  if (ends(".ply")) return read_ply_binary(path);
   throw std::runtime_error("no test reader for " + path);
 }
 
@@ -595,7 +633,13 @@ void expect_roundtrip(const isc::Volume& vol, double iso, int m, const std::stri
         (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + via)).string();
     isc::convert::ExportOptions o;
     o.overwrite = true;
-    isc::convert::export_meshes({{"surface", &decoded}}, path, o);
+    if (isc::mesh_format_from_path(path, nullptr)) {
+      isc::MeshWriteOptions w;  // .ply: libisc's own writer (isc decode -o x.ply)
+      w.overwrite = true;
+      isc::write_mesh(path, {{"surface", &decoded}}, w);
+    } else {
+      isc::convert::export_meshes({{"surface", &decoded}}, path, o);
+    }
     in = isc::convert::import_mesh(path);
     std::filesystem::remove(path);
     EXPECT_EQ(in.mesh.vertex_count(), decoded.vertex_count()) << via << ": one vertex per crossed edge";
@@ -644,6 +688,9 @@ TEST(Transcode, StlRoundTrip) { expect_roundtrips_via("isc_transcode_roundtrip.s
 
 // Through VTK legacy polydata (isc2vtk's BINARY file, read by vtk2isc's reader).
 TEST(Transcode, VtkRoundTrip) { expect_roundtrips_via("isc_transcode_roundtrip.vtk"); }
+
+// Through PLY (isc decode's binary_little_endian file, read by ply2isc's reader).
+TEST(Transcode, PlyRoundTrip) { expect_roundtrips_via("isc_transcode_roundtrip.ply"); }
 
 TEST(Transcode, InferredGridOfDecodedMesh) {
   const std::string p = std::string(ISC_SHARED_DATA) + "/headsq.vti";

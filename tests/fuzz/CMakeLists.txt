@@ -12,7 +12,7 @@
 # NRRD "data file:", MetaImage ElementDataFile).
 set(ISC_FUZZ_TARGETS isc nifti nrrd metaimage vti mrc cube vtk dx raw roundtrip codec2 nifti_pair detached)
 if(TARGET isc_convert)
-  list(APPEND ISC_FUZZ_TARGETS gltf obj vrml stl vtk_mesh dicom transcode)
+  list(APPEND ISC_FUZZ_TARGETS gltf obj vrml stl vtk_mesh ply dicom transcode)
 endif()
 
 add_library(isc_fuzz_util STATIC fuzz_util.cpp)
@@ -20,7 +20,7 @@ target_link_libraries(isc_fuzz_util PUBLIC isc PRIVATE isc_warnings)
 
 foreach(name ${ISC_FUZZ_TARGETS})
   set(libs isc isc_fuzz_util ZLIB::ZLIB isc_warnings)
-  if(name STREQUAL "gltf" OR name STREQUAL "obj" OR name STREQUAL "vrml" OR name STREQUAL "stl" OR name STREQUAL "vtk_mesh" OR
+  if(name STREQUAL "gltf" OR name STREQUAL "obj" OR name STREQUAL "vrml" OR name STREQUAL "stl" OR name STREQUAL "vtk_mesh" OR name STREQUAL "ply" OR
      name STREQUAL "dicom" OR
      name STREQUAL "transcode")
     list(APPEND libs isc_convert)

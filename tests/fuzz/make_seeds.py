@@ -233,6 +233,18 @@ put("vtk_mesh", "grid_binary_gzip.vtk", gzip.compress(vtk_legacy(b"BINARY", b"DA
     + struct.pack(">9d", 0, 0, 0, 1, 0, 0, 0, 1, 0) + b"\nCELLS 1 4\n" + struct.pack(">4i", 3, 0, 1, 2)
     + b"\nCELL_TYPES 1\n" + struct.pack(">i", 5) + b"\n"), mtime=0))
 
+# ------------------------------------------------------------------ PLY meshes
+ply_head = ("ply\nformat %s 1.0\ncomment seed\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+            "property uchar red\nelement face 2\nproperty list uchar int vertex_indices\nelement edge 1\n"
+            "property int vertex1\nproperty int vertex2\nend_header\n")
+put("ply", "ascii.ply", ply_head % "ascii" + "0 0 0 1\n1 0 0 2\n0 1 0 3\n1 1 0 4\n3 0 1 2\n4 1 3 2 0\n0 1\n")
+put("ply", "little.ply", (ply_head % "binary_little_endian").encode()
+    + b"".join(struct.pack("<3fB", *v, 9) for v in ((0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0)))
+    + struct.pack("<B3i", 3, 0, 1, 2) + struct.pack("<B3i", 3, 1, 3, 2) + struct.pack("<2i", 0, 1))
+put("ply", "big.ply", (ply_head % "binary_big_endian").encode()
+    + b"".join(struct.pack(">3fB", *v, 9) for v in ((0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0)))
+    + struct.pack(">B3i", 3, 0, 1, 2) + struct.pack(">B3i", 3, 1, 3, 2) + struct.pack(">2i", 0, 1))
+
 # ------------------------------------------------------------------ raw
 put("raw", "64", ramp(64, 1))
 put("raw", "200", ramp(200, 1))

@@ -515,6 +515,17 @@ TEST_F(Limits, VtkMeshCountsFarBeyondTheFile) {
                       "rest of the file can hold");
 }
 
+TEST_F(Limits, PlyCountsFarBeyondTheFile) {
+  // 2^28 vertices, and a face of 2^32 - 1 indices, declared in files of a few hundred bytes.
+  expect_mesh_bounded(this, write("count.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 268435456\n"
+                                               "property float x\nproperty float y\nproperty float z\nend_header\n1234"),
+                      "bytes after the header can hold");
+  std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                  "property float z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n";
+  b += std::string(36, '\0') + "\xff\xff\xff\xff" + std::string(12, '\0');
+  expect_mesh_bounded(this, write("face.ply", b), "ends within face 0 index");
+}
+
 TEST_F(Limits, ObjIndexFarBeyondTheVertices) {
   expect_mesh_bounded(this, write("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 2000000000\n"), "2000000000");
 }

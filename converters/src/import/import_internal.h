@@ -1,4 +1,4 @@
-// Shared pieces of the mesh readers (glTF, OBJ, VRML97, STL, VTK legacy): error codes, the
+// Shared pieces of the mesh readers (glTF, OBJ, VRML97, STL, VTK legacy, PLY): error codes, the
 // transform type, notices and the triangle sink that enforces the limits.
 #ifndef ISC_CONVERT_IMPORT_INTERNAL_H
 #define ISC_CONVERT_IMPORT_INTERNAL_H
@@ -115,6 +115,7 @@ ImportedMesh read_obj(const std::string& path);
 ImportedMesh read_vrml(const std::string& path);
 ImportedMesh read_stl(const std::string& path);
 ImportedMesh read_vtk(const std::string& path);
+ImportedMesh read_ply(const std::string& path);
 
 // From memory (tests, and the file readers after loading the bytes).
 ImportedMesh read_obj_text(const std::string& text, const std::string& name);

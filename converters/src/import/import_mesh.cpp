@@ -206,8 +206,9 @@ ImportedMesh import_mesh(const std::string& path) {
   if (ext == ".wrl" || ext == ".vrml") return detail::read_vrml(path);
   if (ext == ".stl") return detail::read_stl(path);
   if (ext == ".vtk") return detail::read_vtk(path);
+  if (ext == ".ply") return detail::read_ply(path);
   throw Error(detail::kMeshFormatError,
-              path + ": unknown mesh file extension '" + ext + "'; supported: .glb .gltf .obj .wrl .vrml .stl .vtk");
+              path + ": unknown mesh file extension '" + ext + "'; supported: .glb .gltf .obj .wrl .vrml .stl .vtk .ply");
 }
 
 }  // namespace isc::convert

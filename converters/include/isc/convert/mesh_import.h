@@ -16,11 +16,11 @@ namespace isc::convert {
 struct ImportedMesh {
   Mesh mesh;                        // positions + triangles (indices into positions)
   std::string source;               // file name
-  std::string format;               // "gltf", "obj", "vrml", "stl", "vtk"
+  std::string format;               // "gltf", "obj", "vrml", "stl", "vtk", "ply"
   std::vector<std::string> notices; // e.g. "skipped Viewpoint node at line 12"
 };
 
-ImportedMesh import_mesh(const std::string& path);  // by extension: .glb .gltf .obj .wrl .vrml .stl .vtk
+ImportedMesh import_mesh(const std::string& path);  // by extension: .glb .gltf .obj .wrl .vrml .stl .vtk .ply
 
 }  // namespace isc::convert
 
