@@ -1945,7 +1945,7 @@ TEST_F(VolumeReaders, VtkLegacyErrors) {
   EXPECT_VOLUME_ERROR(write("mode.vtk", vtk_file("TEXT", g)), ErrorCode::VolumeHeader, "mode.vtk", "line 3",
                       "neither ASCII nor BINARY");
   EXPECT_VOLUME_ERROR(write("poly.vtk", vtk_file("ASCII", "DATASET POLYDATA\nPOINTS 3 float\n")),
-                      ErrorCode::VolumeHeader, "poly.vtk", "line 4", "'polydata' is a mesh, not a volume");
+                      ErrorCode::VolumeHeader, "poly.vtk", "line 4", "'POLYDATA' is a mesh, not a volume", "isc convert");
   EXPECT_VOLUME_ERROR(write("sgrid.vtk", vtk_file("ASCII", "DATASET STRUCTURED_GRID\n")), ErrorCode::VolumeHeader,
                       "sgrid.vtk", "is not a regular grid");
   EXPECT_VOLUME_ERROR(write("key.vtk", vtk_file("ASCII", g + "EXTENT 1 2 3\n")), ErrorCode::VolumeHeader,

@@ -359,9 +359,15 @@ Volume Reader::read() {
   const std::string ds = to_lower(word("the DATASET type"));
   const bool rectilinear = ds == "rectilinear_grid";
   if (ds != "structured_points" && !rectilinear) {
-    const bool mesh = ds == "polydata" || ds == "unstructured_grid";
-    header_error("DATASET " + quote(ds) + (mesh ? " is a mesh, not a volume" : " is not a regular grid") +
-                 ": a volume is DATASET STRUCTURED_POINTS, or a RECTILINEAR_GRID with equally spaced coordinates");
+    std::string name;
+    for (char c : ds) name += (c >= 'a' && c <= 'z') ? char(c - 'a' + 'A') : c;
+    if (ds == "polydata" || ds == "unstructured_grid") {
+      header_error("DATASET " + quote(name) + " is a mesh, not a volume: convert it with `isc convert " + path_ +
+                   " OUT.isc`");
+    }
+    header_error("DATASET " + quote(name) +
+                 " is not a regular grid: a volume is DATASET STRUCTURED_POINTS, or a RECTILINEAR_GRID with equally "
+                 "spaced coordinates");
   }
 
   int64_t dims[3] = {0, 0, 0};
