@@ -1194,6 +1194,58 @@ TEST_F(VolumeReaders, VtiBinaryAllTypes) {
   }
 }
 
+TEST_F(VolumeReaders, VtiInt64NarrowedWhenEveryValueFits) {
+  // NumPy's default integer: Int64 / UInt64 arrays become int32 / uint32, binary (both byte
+  // orders, compressed or not) and ASCII.
+  for (bool is_unsigned : {false, true}) {
+    std::vector<int64_t> values(24);
+    for (size_t i = 0; i < 24; ++i) values[i] = is_unsigned ? int64_t(i) * 150000000 : int64_t(i) * 90000000 - 1000000000;
+    for (bool big : {false, true}) {
+      for (bool compressed : {false, true}) {
+        Bytes data;
+        for (int64_t x : values) {
+          Bytes b = vtk_word(uint64_t(x), true, big);
+          append(data, b);
+        }
+        const VtkBinary bin = vtk_binary(data, compressed, false, big);
+        Vti v;
+        v.byte_order = big ? "BigEndian" : "LittleEndian";
+        if (compressed) v.compressor = "vtkZLibDataCompressor";
+        v.arrays = {std::string("<DataArray type=\"") + (is_unsigned ? "UInt64" : "Int64") +
+                    "\" Name=\"labels\" format=\"binary\">" + base64(bin.header) + base64(bin.body) + "</DataArray>"};
+        const std::string name = std::string("i64_") + (is_unsigned ? "u" : "s") + (big ? "_be" : "_le") +
+                                 (compressed ? "_z" : "") + ".vti";
+        SCOPED_TRACE(name);
+        const Volume vol = isc::read_volume(write(name, v.text()));
+        EXPECT_EQ(vol.type, is_unsigned ? VoxelType::U32 : VoxelType::I32);
+        EXPECT_EQ(vol.data.size(), 24u * 4);
+        for (size_t i = 0; i < 24; ++i) EXPECT_EQ(vol.value(i), double(values[i])) << i;
+      }
+    }
+    std::string text;
+    for (int64_t x : values) text += std::to_string(x) + " ";
+    Vti a;
+    a.arrays = {std::string("<DataArray type=\"") + (is_unsigned ? "UInt64" : "Int64") + "\" Name=\"l\" format=\"ascii\">" +
+                text + "</DataArray>"};
+    const Volume vol = isc::read_volume(write(is_unsigned ? "u64_ascii.vti" : "i64_ascii.vti", a.text()));
+    EXPECT_EQ(vol.type, is_unsigned ? VoxelType::U32 : VoxelType::I32);
+    for (size_t i = 0; i < 24; ++i) EXPECT_EQ(vol.value(i), double(values[i])) << i;
+  }
+  // A value beyond 32 bits is an error naming it.
+  Bytes data;
+  for (int i = 0; i < 24; ++i) append(data, vtk_word(i == 5 ? (uint64_t(1) << 33) : uint64_t(i), true, false));
+  const VtkBinary bin = vtk_binary(data, false, false, false);
+  Vti v;
+  v.arrays = {"<DataArray type=\"Int64\" Name=\"big\" format=\"binary\">" + base64(bin.header) + base64(bin.body) +
+              "</DataArray>"};
+  EXPECT_VOLUME_ERROR(write("i64_big.vti", v.text()), ErrorCode::VolumeData, "i64_big.vti", "value 6 = 8589934592",
+                      "does not fit in int32");
+  Vti a;
+  a.arrays = {"<DataArray type=\"UInt64\" Name=\"l\" format=\"ascii\">1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 "
+              "21 22 23 4294967296</DataArray>"};
+  EXPECT_VOLUME_ERROR(write("u64_big.vti", a.text()), ErrorCode::VolumeData, "u64_big.vti", "'4294967296'", "u32");
+}
+
 TEST_F(VolumeReaders, VtiAscii) {
   for (VoxelType t : kAllTypes) {
     std::ostringstream os;
@@ -1314,8 +1366,8 @@ TEST_F(VolumeReaders, VtiErrors) {
                       "noarr.vti", "DataArray");
   EXPECT_VOLUME_ERROR(write("scal.vti", with([](Vti& v) { v.scalars = "nope"; })), ErrorCode::VolumeHeader,
                       "scal.vti", "'Scalars'", "nope");
-  EXPECT_VOLUME_ERROR(write("i64.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int64\" Name=\"s\" format=\"ascii\">1</DataArray>"}; })),
-                      ErrorCode::VolumeHeader, "i64.vti", "'type'", "Int64");
+  EXPECT_VOLUME_ERROR(write("i128.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int128\" Name=\"s\" format=\"ascii\">1</DataArray>"}; })),
+                      ErrorCode::VolumeHeader, "i128.vti", "'type'", "Int128", "Int64, UInt64 whose values fit in 32 bits");
   EXPECT_VOLUME_ERROR(write("comp.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray>"}; })),
                       ErrorCode::VolumeHeader, "comp.vti", "'NumberOfComponents'");
   EXPECT_VOLUME_ERROR(write("fmt.vti", with([&](Vti& v) { v.arrays = {"<DataArray type=\"Int16\" Name=\"s\" format=\"hex\">AAAA</DataArray>"}; })),

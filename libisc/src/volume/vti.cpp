@@ -2,7 +2,8 @@
 // Supports one Piece covering WholeExtent, the PointData array named by
 // Scalars= (else the first), one component, formats ascii, binary (base64)
 // and appended (raw or base64), UInt32/UInt64 block headers, optional
-// vtkZLibDataCompressor.
+// vtkZLibDataCompressor. Int64/UInt64 arrays are read as int32/uint32 when
+// every value fits (as the VTK legacy reader does).
 #include <cmath>
 #include <cctype>
 #include <cstdlib>
@@ -234,6 +235,7 @@ class VtiReader {
   }
   void decode_binary(const uint8_t* p, size_t len, const std::string& what, Volume& vol);
   void decode_ascii(size_t begin, Volume& vol);
+  void narrow_64(Volume& vol, VoxelType to, const std::string& what);
 
   std::string path_;
   const std::string& x_;
@@ -482,11 +484,16 @@ Volume VtiReader::read() {
   const std::string aname = attr(*arr, "Name");
   const std::string what = "<DataArray Name=" + quote(aname) + ">";
   const std::string type = attr(*arr, "type");
-  if (!vtk_type(type, &vol.type)) {
+  // 64-bit integers (NumPy's default, e.g. label maps saved by PyVista) are
+  // read as 32-bit when every value fits; ASCII values are range-checked as
+  // they are parsed, binary ones by narrow_64() after.
+  const bool wide = type == "Int64" || type == "UInt64";
+  if (wide) {
+    vol.type = type == "Int64" ? VoxelType::I32 : VoxelType::U32;
+  } else if (!vtk_type(type, &vol.type)) {
     bad_attr("DataArray", "type", type,
-             (type == "Int64" || type == "UInt64") ? "is a 64-bit integer type, which is not supported"
-                                                   : "is not supported (supported: Int8, UInt8, Int16, UInt16, "
-                                                     "Int32, UInt32, Float32, Float64)");
+             "is not supported (supported: Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64, and "
+             "Int64, UInt64 whose values fit in 32 bits)");
   }
   if (arr->attrs.count("NumberOfComponents")) {
     int64_t nc;
@@ -503,6 +510,8 @@ Volume VtiReader::read() {
     decode_ascii(arr->content, vol);
     return vol;  // already host order
   }
+  const VoxelType narrow_to = vol.type;
+  if (wide) vol.type = VoxelType::F64;  // 8-byte elements through the binary decoders
   if (format == "binary") {
     size_t end = x_.find('<', arr->content);
     if (end == std::string::npos) end = x_.size();
@@ -551,7 +560,36 @@ Volume VtiReader::read() {
     bad_attr("DataArray", "format", format, "is not 'ascii', 'binary' or 'appended'");
   }
   data_to_host(vol, order);
+  if (wide) narrow_64(vol, narrow_to, what);
   return vol;
+}
+
+// 8-byte integers in host order (in vol.data, vol.type F64 for their size) to `to` (I32 or U32).
+void VtiReader::narrow_64(Volume& vol, VoxelType to, const std::string& what) {
+  const size_t n = vol.voxel_count();
+  uint8_t* d = vol.data.data();
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t u;
+    std::memcpy(&u, d + 8 * i, 8);
+    const bool fits = to == VoxelType::I32 ? int64_t(u) >= INT32_MIN && int64_t(u) <= INT32_MAX : u <= UINT32_MAX;
+    if (!fits) {
+      fail(ErrorCode::VolumeData, path_,
+           what + " value " + std::to_string(i + 1) + " = " +
+               (to == VoxelType::I32 ? std::to_string(int64_t(u)) : std::to_string(u)) + " does not fit in " +
+               (to == VoxelType::I32 ? "int32" : "uint32") +
+               " (64-bit integer arrays are read as 32-bit when every value fits)");
+    }
+    if (to == VoxelType::I32) {
+      const int32_t v = int32_t(int64_t(u));
+      std::memcpy(d + 4 * i, &v, 4);
+    } else {
+      const uint32_t v = uint32_t(u);
+      std::memcpy(d + 4 * i, &v, 4);
+    }
+  }
+  vol.type = to;
+  vol.data.resize(n * 4);
+  vol.data.shrink_to_fit();
 }
 
 }  // namespace
