@@ -739,6 +739,12 @@ TEST(ImportPly, Errors) {
                       "the file ends within face 0 index");
   EXPECT_IMPORT_ERROR(write_text("nan.ply", head + "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n"), ErrorCode::VolumeData,
                       "vertex 2");
+  // A header that ends the file without its newline, and data on the end_header line (fuzz_ply).
+  EXPECT_IMPORT_ERROR(write_text("eoh.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n"
+                                            "property float y\nproperty float z\nend_header"),
+                      ErrorCode::VolumeData, "the file ends within vertex 0 x");
+  EXPECT_IMPORT_ERROR(write_text("eoh2.ply", "ply\nformat binary_little_endian 1.0\nend_header\t\x01\x02\n"),
+                      ErrorCode::VolumeData, "header line 3", "'end_header' must be alone on its line");
   EXPECT_IMPORT_ERROR(write_text("huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 200000000\n"
                                              "property float x\nproperty float y\nproperty float z\nend_header\n1234"),
                       ErrorCode::VolumeData, "header line 3", "more than the 4 bytes after the header can hold");

@@ -121,7 +121,7 @@ class PlyReader {
     while (e < b_.size() && b_[e] != '\n') ++e;
     out->assign(reinterpret_cast<const char*>(b_.data()) + pos_, e - pos_);
     if (!out->empty() && out->back() == '\r') out->pop_back();
-    pos_ = e + 1;
+    pos_ = e < b_.size() ? e + 1 : e;  // a last line without its newline ends the file
     ++line_;
     return true;
   }
@@ -149,7 +149,10 @@ class PlyReader {
       if (line_ > 100000) fail_header(line_, "a header of more than 100000 lines");
       const std::vector<std::string> w = words(l);
       if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
-      if (w[0] == "end_header") break;
+      if (w[0] == "end_header") {
+        if (w.size() != 1) fail_header(line_, "'end_header' must be alone on its line");
+        break;
+      }
       if (w[0] == "format") {
         if (w.size() != 3 || w[2] != "1.0") fail_header(line_, "'format ... 1.0' expected, found '" + l + "'");
         if (w[1] == "ascii") ascii_ = true;
