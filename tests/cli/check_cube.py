@@ -17,7 +17,6 @@ Each is encoded with `isc encode` at m = 8, and then:
 Prints "SKIPPED: ..." and exits 0 when ASE or numpy is missing.
 """
 import gzip
-import json
 import os
 import shutil
 import sys
@@ -32,16 +31,12 @@ except ImportError as e:  # pragma: no cover
     print("SKIPPED: %s (Debian: python3-ase python3-numpy)" % e)
     sys.exit(0)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from volume_checks import run_isc, vertices_on_crossed_edges  # noqa: E402
+from volume_checks import encode_and_compare  # noqa: E402
 
 ISC, WORK = sys.argv[1], sys.argv[2]
 os.makedirs(WORK, exist_ok=True)
 failures = []
 checked = 0
-
-
-def run(*args):
-    return run_isc(ISC, *args)
 
 
 def fail(name, what):
@@ -60,23 +55,9 @@ def check(name, path, iso):
     k = 0.529177210903 / ASE_BOHR
     steps = np.array([ref["atoms"].cell[i] / shape[i] for i in range(3)]) * k
     origin = np.array(ref["origin"]) * k
-    out = os.path.join(WORK, name + ".isc")
-    run("encode", path, "-o", out, "--iso", repr(iso), "--tbits", "8", "--force", "--quiet")
-    grid = json.loads(run("info", out, "--json"))["grid"]
-    if grid["dims"] != [shape[2], shape[1], shape[0]]:
-        fail(name, "dims %s, ASE reads %s (N1, N2, N3)" % (grid["dims"], list(shape)))
-        return
-    lo, hi = grid["value_range"]
-    if lo != data.min() or hi != data.max():
-        fail(name, "value range %r..%r, ASE's is %r..%r" % (lo, hi, data.min(), data.max()))
-    A = np.array(grid["affine"], dtype=np.float64)
     want = np.column_stack([steps[2], steps[1], steps[0], origin])
-    scale = max(1.0, float(np.abs(want).max()))
-    if np.abs(A - want).max() > 1e-12 * scale:
-        fail(name, "affine\n%s\nASE's origin and steps give\n%s" % (A, want))
-        return
     vol = np.transpose(data, (2, 1, 0))  # grid [i, j, k] = file [i3, i2, i1]
-    problem, nverts = vertices_on_crossed_edges(ISC, out, os.path.join(WORK, name + ".obj"), vol, iso, A)
+    problem, nverts = encode_and_compare(ISC, WORK, name, path, iso, vol, want, "f64")
     if problem:
         fail(name, problem)
         return

@@ -19,7 +19,6 @@ GridDataFormats reads each file back; for each:
 Prints "SKIPPED: ..." and exits 0 when GridDataFormats or numpy is missing.
 """
 import gzip
-import json
 import os
 import shutil
 import sys
@@ -32,7 +31,7 @@ except ImportError as e:  # pragma: no cover
     print("SKIPPED: %s (Debian: python3-griddataformats python3-numpy)" % e)
     sys.exit(0)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from volume_checks import run_isc, vertices_on_crossed_edges  # noqa: E402
+from volume_checks import encode_and_compare  # noqa: E402
 
 ISC, WORK = sys.argv[1], sys.argv[2]
 os.makedirs(WORK, exist_ok=True)
@@ -50,34 +49,17 @@ def check(name, path, iso):
     global checked
     g = Grid(path)
     data = np.asarray(g.grid, dtype=np.float64)  # [x, y, z]: z fastest in the file
-    out = os.path.join(WORK, name + ".isc")
-    try:
-        run_isc(ISC, "encode", path, "-o", out, "--iso", repr(iso), "--tbits", "8", "--force", "--quiet")
-        grid = json.loads(run_isc(ISC, "info", out, "--json"))["grid"]
-    except RuntimeError as e:
-        fail(name, str(e))
-        return
-    shape = data.shape
-    if grid["dims"] != [shape[2], shape[1], shape[0]]:
-        fail(name, "dims %s, GridDataFormats reads %s (N1, N2, N3)" % (grid["dims"], list(shape)))
-        return
-    lo, hi = grid["value_range"]
-    if lo != data.min() or hi != data.max():
-        fail(name, "value range %r..%r, GridDataFormats' is %r..%r" % (lo, hi, data.min(), data.max()))
-    A = np.array(grid["affine"], dtype=np.float64)
     d = np.asarray(g.delta, dtype=np.float64)
     steps = np.diag(d) if d.ndim == 1 else d
     want = np.column_stack([steps[2], steps[1], steps[0], np.asarray(g.origin, dtype=np.float64)])
-    if np.abs(A - want).max() > 1e-12 * max(1.0, float(np.abs(want).max())):
-        fail(name, "affine\n%s\nGridDataFormats' origin and delta give\n%s" % (A, want))
-        return
     vol = np.transpose(data, (2, 1, 0))  # grid [i, j, k] = file [i3, i2, i1]
-    problem, nverts = vertices_on_crossed_edges(ISC, out, os.path.join(WORK, name + ".obj"), vol, iso, A)
+    problem, nverts = encode_and_compare(ISC, WORK, name, path, iso, vol, want)
     if problem:
         fail(name, problem)
         return
+    shape = data.shape
     checked += 1
-    print("ok %s: %s points (%s), %d vertices" % (name, "x".join(str(k) for k in shape), grid["voxel_type"], nverts))
+    print("ok %s: %s points, %d vertices" % (name, "x".join(str(k) for k in shape), nverts))
 
 
 def main():

@@ -37,7 +37,7 @@ except ImportError as e:  # pragma: no cover
     print("SKIPPED: %s (Debian: python3-numpy)" % e)
     sys.exit(0)
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from volume_checks import run_isc, vertices_on_crossed_edges  # noqa: E402
+from volume_checks import encode_and_compare  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATA = os.path.normpath(os.path.join(HERE, "..", "..", "..", "shared", "data"))
@@ -61,28 +61,9 @@ def fail(name, what):
 def check(name, path, iso, dims, origin, spacing, values, isc_type):
     """values: the reference data in index order, x fastest."""
     global checked
-    out = os.path.join(WORK, name + ".isc")
-    try:
-        run_isc(ISC, "encode", path, "-o", out, "--iso", repr(iso), "--tbits", "8", "--force", "--quiet")
-        grid = json.loads(run_isc(ISC, "info", out, "--json"))["grid"]
-    except RuntimeError as e:
-        fail(name, str(e))
-        return
-    if grid["dims"] != list(dims):
-        fail(name, "dims %s, the reference has %s" % (grid["dims"], list(dims)))
-        return
-    if grid["voxel_type"] != isc_type:
-        fail(name, "voxel type %s, expected %s" % (grid["voxel_type"], isc_type))
-    lo, hi = grid["value_range"]
-    if lo != values.min() or hi != values.max():
-        fail(name, "value range %r..%r, the reference's is %r..%r" % (lo, hi, values.min(), values.max()))
-    A = np.array(grid["affine"], dtype=np.float64)
     want = np.column_stack([np.diag(spacing), origin])
-    if np.abs(A - want).max() > 1e-12 * max(1.0, float(np.abs(want).max())):
-        fail(name, "affine\n%s\nthe reference's origin and spacing give\n%s" % (A, want))
-        return
     vol = values.astype(np.float64).reshape(dims[2], dims[1], dims[0]).transpose(2, 1, 0)  # [i, j, k]
-    problem, nverts = vertices_on_crossed_edges(ISC, out, os.path.join(WORK, name + ".obj"), vol, iso, A)
+    problem, nverts = encode_and_compare(ISC, WORK, name, path, iso, vol, want, isc_type)
     if problem:
         fail(name, problem)
         return

@@ -1,5 +1,8 @@
-"""Shared by the third-party volume reader checks (check_mrc.py, check_cube.py):
-the decoded mesh of an .isc file against the exact crossings of the volume."""
+"""Shared by the third-party volume reader checks (check_mrc.py, check_cube.py,
+check_vtk.py, check_dx.py): the decoded mesh of an .isc file against the exact
+crossings of the volume, and one encode-and-compare step."""
+import json
+import os
 import subprocess
 
 import numpy as np
@@ -11,6 +14,32 @@ def run_isc(isc_cli, *args):
     if r.returncode != 0:
         raise RuntimeError("isc %s: exit %d: %s" % (" ".join(args), r.returncode, r.stderr.strip()))
     return r.stdout
+
+
+def encode_and_compare(isc_cli, work, name, path, iso, vol, A_want, voxel_type=None):
+    """Encodes `path` at `iso` (m = 8) into WORK/NAME.isc and compares it with a
+    third-party reading: `vol` indexed [i, j, k] like the grid (its shape is the
+    dims), its value range, `voxel_type` when given, the 3x4 affine `A_want` (to
+    1e-12 relative) and the decoded vertices (vertices_on_crossed_edges).
+    Returns (problem or None, detail): the number of vertices when all agree."""
+    out = os.path.join(work, name + ".isc")
+    try:
+        run_isc(isc_cli, "encode", path, "-o", out, "--iso", repr(iso), "--tbits", "8", "--force", "--quiet")
+        grid = json.loads(run_isc(isc_cli, "info", out, "--json"))["grid"]
+    except RuntimeError as e:
+        return str(e), None
+    if grid["dims"] != list(vol.shape):
+        return "dims %s, the reference has %s" % (grid["dims"], list(vol.shape)), None
+    if voxel_type is not None and grid["voxel_type"] != voxel_type:
+        return "voxel type %s, expected %s" % (grid["voxel_type"], voxel_type), None
+    lo, hi = grid["value_range"]
+    if lo != vol.min() or hi != vol.max():
+        return "value range %r..%r, the reference's is %r..%r" % (lo, hi, vol.min(), vol.max()), None
+    A = np.array(grid["affine"], dtype=np.float64)
+    if np.abs(A - A_want).max() > 1e-12 * max(1.0, float(np.abs(A_want).max())):
+        return "affine\n%s\nthe reference gives\n%s" % (A, A_want), None
+    problem, nverts = vertices_on_crossed_edges(isc_cli, out, os.path.join(work, name + ".obj"), vol, iso, A)
+    return problem, nverts
 
 
 def decoded_vertices(isc_cli, isc_path, obj_path):

@@ -22,6 +22,7 @@
 
 #include "import/import_internal.h"
 #include "util/read_file.h"
+#include "volume/volume_internal.h"  // split_ws
 
 namespace isc::convert::detail {
 namespace {
@@ -126,18 +127,6 @@ class PlyReader {
     return true;
   }
 
-  static std::vector<std::string> words(const std::string& s) {
-    std::vector<std::string> w;
-    size_t i = 0;
-    while (i < s.size()) {
-      while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
-      const size_t b = i;
-      while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
-      if (i > b) w.push_back(s.substr(b, i - b));
-    }
-    return w;
-  }
-
   void header() {
     std::string l;
     if (!header_line(&l) || l != "ply") {
@@ -147,7 +136,7 @@ class PlyReader {
     for (;;) {
       if (!header_line(&l)) fail_header(line_ + 1, "the file ends before 'end_header'");
       if (line_ > 100000) fail_header(line_, "a header of more than 100000 lines");
-      const std::vector<std::string> w = words(l);
+      const std::vector<std::string> w = isc::volume_detail::split_ws(l);
       if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
       if (w[0] == "end_header") {
         if (w.size() != 1) fail_header(line_, "'end_header' must be alone on its line");

@@ -96,18 +96,6 @@ std::vector<uint8_t> read_text(const std::string& path) {
   return out;
 }
 
-std::vector<std::string_view> words(std::string_view s) {
-  std::vector<std::string_view> w;
-  size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
-    const size_t b = i;
-    while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
-    if (i > b) w.push_back(s.substr(b, i - b));
-  }
-  return w;
-}
-
 std::string shown(std::string_view w) { return quote(w); }
 
 }  // namespace
@@ -120,7 +108,7 @@ Volume read_cube(const std::string& path) {
   }
   // NATOMS X0 Y0 Z0 [NVAL]
   if (!t.line(&l)) t.fail_header(3, "the file ends before the 'NATOMS X0 Y0 Z0' line");
-  std::vector<std::string_view> w = words(l);
+  std::vector<std::string> w = split_ws(l);
   int64_t natoms = 0, nval = 1;
   double origin[3];
   if ((w.size() != 4 && w.size() != 5) || !parse_int(w[0], &natoms)) {
@@ -145,7 +133,7 @@ Volume read_cube(const std::string& path) {
   bool bohr[3];
   for (int i = 0; i < 3; ++i) {
     if (!t.line(&l)) t.fail_header(4 + uint32_t(i), "the file ends before axis " + std::to_string(i + 1));
-    w = words(l);
+    w = split_ws(l);
     if (w.size() != 4 || !parse_int(w[0], &n[i])) {
       t.fail_header(t.last_line(), "axis " + std::to_string(i + 1) + " = " + shown(l) + " is not 'N X Y Z'");
     }
@@ -169,7 +157,7 @@ Volume read_cube(const std::string& path) {
       t.fail_header(t.last_line() + 1, "the file ends after " + std::to_string(a) + " of the " +
                                            std::to_string(atoms) + " atom lines NATOMS declares");
     }
-    if (words(l).size() != 5) {
+    if (split_ws(l).size() != 5) {
       t.fail_header(t.last_line(), "atom " + std::to_string(a + 1) + " = " + shown(l) + " is not 'Z charge x y z'");
     }
   }
