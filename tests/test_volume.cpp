@@ -2135,6 +2135,88 @@ TEST_F(VolumeReaders, DxErrors) {
                       ErrorCode::VolumeHeader, "nodata.dx", "no 'object ... class array'");
 }
 
+// ================================================================ choosing the array (VolumeReadOptions::array)
+
+Volume read_array(const std::string& path, const std::string& array) {
+  VolumeReadOptions o;
+  o.array = array;
+  return isc::read_volume(path, o);
+}
+#define EXPECT_ARRAY_ERROR(path, array, ...) \
+  expect_error([&] { read_array(path, array); }, ErrorCode::InvalidArgument, {__VA_ARGS__})
+
+TEST_F(VolumeReaders, ArrayByNameInVti) {
+  Vti v;
+  v.scalars = "values";
+  std::string other = "<DataArray type=\"Float32\" Name=\"other\" format=\"ascii\">";
+  for (int i = 0; i < 24; ++i) other += std::to_string(100 + i) + " ";
+  v.arrays = {other + "</DataArray>",
+              "<DataArray type=\"Int16\" Name=\"values\" format=\"ascii\">0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 "
+              "18 19 20 21 22 23</DataArray>"};
+  const std::string p = write("two.vti", v.text());
+  EXPECT_EQ(isc::read_volume(p).type, VoxelType::I16);  // Scalars=
+  const Volume o = read_array(p, "other");
+  EXPECT_EQ(o.type, VoxelType::F32);
+  EXPECT_EQ(o.value(5), 105.0);
+  EXPECT_ARRAY_ERROR(p, "nope", "two.vti", "no <DataArray> named 'nope'", "'other', 'values'");
+}
+
+TEST_F(VolumeReaders, ArrayByNameInVtkLegacy) {
+  // Point data: 3-component SCALARS, GLOBAL_IDS, then a FIELD with a 2-component and two 1-component arrays.
+  std::string body = std::string(kVtkGeometry) + "CELL_DATA 6\nSCALARS cells int\nLOOKUP_TABLE default\n1 2 3 4 5 6\n"
+                     "POINT_DATA 24\nSCALARS color unsigned_char 3\nLOOKUP_TABLE default\n";
+  for (int p = 0; p < 72; ++p) body += "7 ";
+  body += "\nGLOBAL_IDS ids int\n";
+  for (int p = 0; p < 24; ++p) body += std::to_string(1000 + p) + " ";
+  body += "\nFIELD FieldData 3\npair 2 24 float\n";
+  for (int p = 0; p < 48; ++p) body += "1.5 ";
+  body += "\nlevel 1 24 unsigned_short\n" + vtk_ascii_values() + "second 1 24 double\n";
+  for (int p = 0; p < 24; ++p) body += std::to_string(p * 0.5) + " ";
+  body += "\n";
+  const std::string p = write("arrays.vtk", vtk_file("ASCII", body));
+  EXPECT_EQ(isc::read_volume(p).description, "a title; array 'level'");  // the default
+  const Volume s = read_array(p, "second");
+  EXPECT_EQ(s.type, VoxelType::F64);
+  EXPECT_EQ(s.value(3), 1.5);
+  EXPECT_EQ(s.description, "a title; array 'second'");
+  EXPECT_EQ(read_array(p, "ids").value(7), 1007.0);
+  EXPECT_ARRAY_ERROR(p, "color", "arrays.vtk", "POINT_DATA SCALARS 'color' is not a one-component numeric array",
+                     "3 components");
+  EXPECT_ARRAY_ERROR(p, "pair", "POINT_DATA FIELD array 'pair'", "2 components");
+  EXPECT_ARRAY_ERROR(p, "cells", "no SCALARS or FIELD array named 'cells'",
+                     "'color', 'ids', 'pair', 'level', 'second'");
+}
+
+TEST_F(VolumeReaders, ArrayAsOrbitalInCube) {
+  const std::string axes = "    2   0.5 0.0 0.0\n    3   0.0 1.0 0.0\n    4   0.1 0.0 2.0\n";
+  const std::string p = write("mo.cube", cube_text("   -1   0.5  -1.0   2.0", axes, 1, "    2   12   13\n",
+                                                   cube_values(24, 2)));
+  const Volume first = isc::read_volume(p);
+  const Volume second = read_array(p, "13");
+  for (size_t i = 0; i < 24; ++i) {
+    EXPECT_EQ(first.value(i), double(10 * i));
+    EXPECT_EQ(second.value(i), double(10 * i + 1));
+  }
+  EXPECT_NE(second.description.find("value 2 of 2 values per point (orbital 13)"), std::string::npos)
+      << second.description;
+  EXPECT_ARRAY_ERROR(p, "14", "mo.cube", "no orbital '14'", "lists 12 13");
+  // NVAL without orbital numbers: a position.
+  const std::string n = write("nval.cube", cube_text("    1   0.5  -1.0   2.0   3", axes, 1, "", cube_values(24, 3)));
+  EXPECT_EQ(read_array(n, "3").value(4), 42.0);
+  EXPECT_ARRAY_ERROR(n, "4", "nval.cube", "3 values per point and no orbital numbers", "position 1..3");
+}
+
+TEST_F(VolumeReaders, ArrayForSingleArrayFormats) {
+  const std::string dx = write("one.dx", dx_text("object 3 class array type double rank 0 items 24 data follows",
+                                                 dx_values()));
+  EXPECT_ARRAY_ERROR(dx, "x", "one.dx", "is for VTK (.vti, .vtk) and Gaussian cube files, not for OpenDX files");
+  VolumeReadOptions o;
+  o.array = "x";
+  o.raw = RawLayout{{2, 2, 1}, VoxelType::U8, {1, 1, 1}, Endian::Little, 0};
+  expect_error([&] { isc::read_volume(write("r.raw", Bytes(4, 1)), o); }, ErrorCode::InvalidArgument,
+               {"not for raw files"});
+}
+
 // ================================================================ raw + dispatch
 
 TEST_F(VolumeReaders, Raw) {

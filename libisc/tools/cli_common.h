@@ -108,6 +108,7 @@ struct EncodeArgs {
   bool no_voxel_values = false;
   bool physical = false;   // --iso in physical units: (v - scale_inter) / scale_slope stored
   std::string series;      // DICOM SeriesInstanceUID
+  std::string array;       // --array: VTK point array by name, cube orbital by number
   std::vector<uint32_t> raw_dims;
   std::string raw_type;
   std::vector<double> raw_spacing;

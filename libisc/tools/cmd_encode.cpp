@@ -43,6 +43,7 @@ VoxelType parse_raw_type(const std::string& name) {
 
 VolumeReadOptions read_options(const EncodeArgs& a) {
   VolumeReadOptions options;
+  options.array = a.array;
   if (a.raw_dims.empty()) return options;
   if (a.raw_dims.size() != 3) usage_error("--raw-dims needs three sizes X,Y,Z");
   if (a.raw_type.empty()) usage_error("--raw-dims needs --raw-type (u8 i8 u16 i16 u32 i32 f32 f64)");
@@ -92,6 +93,10 @@ int run_encode(const EncodeArgs& a) {
   const bool dicom = false;
 #endif
   if (!a.series.empty() && !dicom) usage_error("--series is for DICOM input (a directory or a DICOM file)");
+  if (!a.array.empty() && (dicom || read_opts.raw)) {
+    usage_error("--array is for VTK (.vti, .vtk) and Gaussian cube files, not for " +
+                std::string(dicom ? "a DICOM series" : "raw voxels"));
+  }
   const Volume volume = input_step(a.input, [&] {
 #ifdef ISC_HAVE_CONVERT
     if (dicom) {

@@ -69,6 +69,10 @@ int main(int argc, char** argv) {
                    "RescaleIntercept: Hounsfield units for CT), not stored units");
   encode->add_option("--series", enc.series, "DICOM: the SeriesInstanceUID to read when the directory holds several")
       ->type_name("UID");
+  encode->add_option("--array", enc.array,
+                     "VTK (.vti, .vtk): the point array to read, by name (default: the active scalars, else the first "
+                     "one-component array); Gaussian cube: the orbital, by its number (default: the first)")
+      ->type_name("NAME");
   encode->add_option("--tbits", enc.tbits, "Bits per crossing parameter t, m = 1..16 (spec §8.2)")
       ->check(CLI::Range(1, 16))
       ->capture_default_str();

@@ -9,6 +9,7 @@ target_include_directories(isc_cli_tests PRIVATE ${CMAKE_SOURCE_DIR}/libisc/incl
 target_compile_definitions(isc_cli_tests PRIVATE
   ISC_CLI="$<TARGET_FILE:isc_cli>"
   ISC_CLI_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  ISC_VTK_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/vtk_fixtures"
   ISC_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 add_dependencies(isc_cli_tests isc_cli)
 gtest_discover_tests(isc_cli_tests TEST_PREFIX "cli." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS cli)

@@ -93,6 +93,28 @@ TEST_F(Cli, EncodePrintsSummaryPerSurface) {
   EXPECT_EQ(r.err, "");
 }
 
+// --array picks a point array of a VTK file (VTK's own fixture: the bit array
+// "flags" behind the active scalars); a wrong one, or --array where a format
+// holds one array, is a usage error (exit 1).
+TEST_F(Cli, EncodeArrayOption) {
+  const std::string vtk = std::string(ISC_VTK_FIXTURES) + "/scalars_among_attributes_binary.vtk";
+  RunResult r = isc({"encode", vtk, "--array", "flags", "--iso", "0.5", "-o", path("flags.isc")});
+  ASSERT_EQ(r.rc, 0) << r.err;
+  r = isc({"info", path("flags.isc")});
+  EXPECT_NE(r.out.find("voxel type u8"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("array 'flags'"), std::string::npos) << r.out;
+  r = isc({"encode", vtk, "--array", "velocity", "--iso", "0.5", "-o", path("v.isc")});
+  EXPECT_EQ(r.rc, 1);  // a wrong argument: usage
+  EXPECT_NE(r.err.find("'velocity' is not a one-component numeric array (3 components)"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(path("v.isc")));
+  r = isc({"encode", raw_, "--raw-dims", "16,14,12", "--raw-type", "u8", "--array", "a", "--iso", "1", "-o",
+           path("r.isc")});
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--array is for VTK (.vti, .vtk) and Gaussian cube files, not for raw voxels"),
+            std::string::npos)
+      << r.err;
+}
+
 // Progress appears only on a terminal: run under script(1), which gives the
 // command a pseudo-terminal and copies what it prints to our stdout.
 TEST_F(Cli, ProgressOnlyOnTerminal) {

@@ -71,6 +71,15 @@ struct VolumeReadOptions {
   // file's magic; a file with another extension is recognised by its contents
   // (not a cube file: its text has no magic).
   std::optional<RawLayout> raw;
+  // The array to read, for formats that hold several (CLI: --array); empty:
+  // the format's default. VTK XML ImageData and VTK legacy: a point-data array
+  // by name, which must have one numeric component (default: the active
+  // scalars, else the first such array). Gaussian cube: an orbital by its
+  // number on the orbital line, or, with NVAL values per point and no orbital
+  // line, a position 1..NVAL (default: the first). For other formats a
+  // non-empty array is an error (InvalidArgument), as is a name the file does
+  // not have (the message lists those it has).
+  std::string array;
 };
 
 Volume read_volume(const std::string& path, const VolumeReadOptions& options = {});

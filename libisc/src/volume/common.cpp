@@ -196,11 +196,27 @@ Sniffed sniff(const std::string& path) {
 }  // namespace
 
 Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
-  if (options.raw) return read_raw(path, *options.raw);
-  if (ends_with(path, ".nii") || ends_with(path, ".nii.gz") || ends_with(path, ".hdr")) return read_nifti(path);
-  if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) return read_nrrd(path);
-  if (ends_with(path, ".mhd") || ends_with(path, ".mha")) return read_metaimage(path);
-  if (ends_with(path, ".vti")) return read_vti(path);
+  const std::string& array = options.array;
+  // Formats with one array per file take no VolumeReadOptions::array.
+  const auto no_array = [&](const char* format) {
+    if (!array.empty()) {
+      fail(ErrorCode::InvalidArgument, path,
+           std::string("an array to read (") + quote(array) + ") is for VTK (.vti, .vtk) and Gaussian cube files, "
+           "not for " + format + " files, which hold one");
+    }
+  };
+  const auto single = [&](Volume (*reader)(const std::string&), const char* format) {
+    no_array(format);
+    return reader(path);
+  };
+  if (options.raw) {
+    no_array("raw");
+    return read_raw(path, *options.raw);
+  }
+  if (ends_with(path, ".nii") || ends_with(path, ".nii.gz") || ends_with(path, ".hdr")) return single(read_nifti, "NIfTI");
+  if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) return single(read_nrrd, "NRRD");
+  if (ends_with(path, ".mhd") || ends_with(path, ".mha")) return single(read_metaimage, "MetaImage");
+  if (ends_with(path, ".vti")) return read_vti(path, array);
   // Formats named in any case, each also gzip-compressed (.gz).
   const std::string lower = to_lower(path);
   const auto named = [&](std::initializer_list<const char*> exts) {
@@ -208,18 +224,18 @@ Volume read_volume(const std::string& path, const VolumeReadOptions& options) {
       if (ends_with(lower, ext) || ends_with(lower, std::string(ext) + ".gz")) return true;
     return false;
   };
-  if (named({".cube", ".cub"})) return read_cube(path);
-  if (named({".vtk"})) return read_vtk_legacy(path);
-  if (named({".dx"})) return read_dx(path);
-  if (named({".mrc", ".mrcs", ".map", ".ccp4", ".rec"})) return read_mrc(path);
+  if (named({".cube", ".cub"})) return read_cube(path, array);
+  if (named({".vtk"})) return read_vtk_legacy(path, array);
+  if (named({".dx"})) return single(read_dx, "OpenDX");
+  if (named({".mrc", ".mrcs", ".map", ".ccp4", ".rec"})) return single(read_mrc, "MRC/CCP4");
   switch (sniff(path)) {
-    case Sniffed::Nifti: return read_nifti(path);
-    case Sniffed::Nrrd: return read_nrrd(path);
-    case Sniffed::MetaImage: return read_metaimage(path);
-    case Sniffed::Vti: return read_vti(path);
-    case Sniffed::Mrc: return read_mrc(path);
-    case Sniffed::VtkLegacy: return read_vtk_legacy(path);
-    case Sniffed::Dx: return read_dx(path);
+    case Sniffed::Nifti: return single(read_nifti, "NIfTI");
+    case Sniffed::Nrrd: return single(read_nrrd, "NRRD");
+    case Sniffed::MetaImage: return single(read_metaimage, "MetaImage");
+    case Sniffed::Vti: return read_vti(path, array);
+    case Sniffed::Mrc: return single(read_mrc, "MRC/CCP4");
+    case Sniffed::VtkLegacy: return read_vtk_legacy(path, array);
+    case Sniffed::Dx: return single(read_dx, "OpenDX");
     case Sniffed::Unknown: break;
   }
   fail(ErrorCode::VolumeFormat, path,

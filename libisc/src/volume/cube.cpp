@@ -100,7 +100,7 @@ std::string shown(std::string_view w) { return quote(w); }
 
 }  // namespace
 
-Volume read_cube(const std::string& path) {
+Volume read_cube(const std::string& path, const std::string& array) {
   Text t(path, read_text(path));
   std::string_view l1, l2, l;
   if (!t.line(&l1) || !t.line(&l2)) {
@@ -161,7 +161,8 @@ Volume read_cube(const std::string& path) {
       t.fail_header(t.last_line(), "atom " + std::to_string(a + 1) + " = " + shown(l) + " is not 'Z charge x y z'");
     }
   }
-  std::string mos;
+  std::string mos;               // the orbital read, by its number in the file
+  std::vector<std::string> orbitals;
   if (natoms < 0) {
     std::string_view m;
     int64_t count = 0;
@@ -176,9 +177,35 @@ Volume read_cube(const std::string& path) {
         t.fail_header(t.line_number(), "orbital number " + std::to_string(i + 1) + " of " + std::to_string(count) +
                                            " = " + shown(id) + " is not an integer");
       }
-      if (i == 0) mos = std::string(id);
+      orbitals.emplace_back(id);
     }
     nval = count;
+  }
+  // Which of the values per point is read: the first, or `array` (an orbital
+  // number from the orbital line, or with NVAL a position 1..NVAL).
+  int64_t pick = 0;
+  if (!orbitals.empty()) {
+    std::string list;
+    pick = -1;
+    for (size_t i = 0; i < orbitals.size(); ++i) {
+      if (array.empty() ? i == 0 : orbitals[i] == array) pick = int64_t(i);
+      if (i < 20) list += (list.empty() ? "" : " ") + orbitals[i];
+    }
+    if (pick < 0) {
+      fail(ErrorCode::InvalidArgument, path,
+           "no orbital " + quote(array) + " on the orbital line (it lists " + list +
+               (orbitals.size() > 20 ? " ..." : "") + ")");
+    }
+    mos = orbitals[size_t(pick)];
+  } else if (!array.empty()) {
+    int64_t k = 0;
+    if (!parse_int(array, &k) || k < 1 || k > nval) {
+      fail(ErrorCode::InvalidArgument, path,
+           "value " + quote(array) + " per point: the file has " + std::to_string(nval) +
+               " values per point and no orbital numbers, so the value is chosen by its position 1.." +
+               std::to_string(nval));
+    }
+    pick = k - 1;
   }
 
   Volume vol;
@@ -207,7 +234,7 @@ Volume read_cube(const std::string& path) {
            "line " + std::to_string(t.line_number()) + ": value " + std::to_string(v + 1) + " = " + shown(tok) +
                " is not a number");
     }
-    if (v % uint64_t(nval) == 0) {
+    if (v % uint64_t(nval) == uint64_t(pick)) {
       // File point p = (i1 * N2 + i2) * N3 + i3 is grid voxel i3 + N3 (i2 + N2 i1): the same index.
       std::memcpy(out + v / uint64_t(nval), &x, 8);
     }
@@ -232,8 +259,8 @@ Volume read_cube(const std::string& path) {
   const std::string d2 = trim(std::string(l2));
   if (!d2.empty()) d += (d.empty() ? "" : "; ") + d2;
   if (nval > 1) {
-    d += (d.empty() ? "" : "; ") + std::string("first of ") + std::to_string(nval) + " values per point" +
-         (mos.empty() ? "" : " (orbital " + mos + ")");
+    d += (d.empty() ? "" : "; ") + (pick == 0 ? std::string("first") : "value " + std::to_string(pick + 1)) + " of " +
+         std::to_string(nval) + " values per point" + (mos.empty() ? "" : " (orbital " + mos + ")");
   }
   std::string clean;
   for (char c : d) clean += (c >= 0x20 && c < 0x7f) ? c : '?';

@@ -198,10 +198,11 @@ std::string format_number(double v);
 Volume read_nifti(const std::string& path);
 Volume read_nrrd(const std::string& path);
 Volume read_metaimage(const std::string& path);
-Volume read_vti(const std::string& path);
+// `array`: VolumeReadOptions::array (empty: the format's default choice).
+Volume read_vti(const std::string& path, const std::string& array = std::string());
 Volume read_mrc(const std::string& path);
-Volume read_cube(const std::string& path);
-Volume read_vtk_legacy(const std::string& path);
+Volume read_cube(const std::string& path, const std::string& array = std::string());
+Volume read_vtk_legacy(const std::string& path, const std::string& array = std::string());
 Volume read_dx(const std::string& path);
 Volume read_raw(const std::string& path, const RawLayout& layout);
 

@@ -195,7 +195,8 @@ bool vtk_type(const std::string& s, VoxelType* t) {
 
 class VtiReader {
  public:
-  VtiReader(const std::string& path, const std::string& text) : path_(path), x_(text) {}
+  VtiReader(const std::string& path, const std::string& text, const std::string& array)
+      : path_(path), x_(text), array_(array) {}
   Volume read();
 
  private:
@@ -239,6 +240,7 @@ class VtiReader {
 
   std::string path_;
   const std::string& x_;
+  std::string array_;  // VolumeReadOptions::array: the point array by name, or empty
   size_t wsize_ = 4;
   bool swap_ = false;
   bool zlib_ = false;
@@ -471,7 +473,18 @@ Volume VtiReader::read() {
   }
   const Element* arr = &doc.arrays[0];
   const std::string scalars = attr(doc.pointdata, "Scalars");
-  if (!scalars.empty()) {
+  if (!array_.empty()) {
+    arr = nullptr;
+    std::string names;
+    for (const Element& e : doc.arrays) {
+      if (attr(e, "Name") == array_) arr = &e;
+      names += (names.empty() ? "" : ", ") + quote(attr(e, "Name"));
+    }
+    if (!arr) {
+      fail(ErrorCode::InvalidArgument, path_,
+           "the <PointData> has no <DataArray> named " + quote(array_) + " (it has " + names + ")");
+    }
+  } else if (!scalars.empty()) {
     arr = nullptr;
     for (const Element& e : doc.arrays) {
       if (attr(e, "Name") == scalars) {
@@ -594,7 +607,7 @@ void VtiReader::narrow_64(Volume& vol, VoxelType to, const std::string& what) {
 
 }  // namespace
 
-Volume read_vti(const std::string& path) {
+Volume read_vti(const std::string& path, const std::string& array) {
   InputFile f(path);
   std::string text;
   try {
@@ -603,7 +616,7 @@ Volume read_vti(const std::string& path) {
     fail(ErrorCode::Io, path, "cannot allocate " + std::to_string(f.size()) + " bytes to read the file");
   }
   f.read_at(0, text.data(), text.size());
-  VtiReader r(path, text);
+  VtiReader r(path, text, array);
   return r.read();
 }
 

@@ -63,8 +63,8 @@ VoxelType voxel_type_of(Kind k) {
 
 class Reader {
  public:
-  explicit Reader(const std::string& path)
-      : x_(path, ErrorCode::VolumeHeader, ErrorCode::VolumeData), s_(x_.source()), path_(path) {}
+  Reader(const std::string& path, const std::string& array)
+      : x_(path, ErrorCode::VolumeHeader, ErrorCode::VolumeData), s_(x_.source()), path_(path), array_(array) {}
   Volume read();
 
  private:
@@ -90,6 +90,23 @@ class Reader {
   std::string path_;
   bool binary_ = false;
   std::string array_name_, skipped_scalars_;
+  std::string array_;        // VolumeReadOptions::array: the point array by name, or empty
+  std::string point_arrays_;  // names of the POINT_DATA arrays passed, for the error without a match
+
+  // Whether the POINT_DATA array `name` of `comps` components is the volume;
+  // with --array, a wrong component count of the named array is an error.
+  bool wanted(bool point_data, const std::string& name, int64_t comps, Kind k, const std::string& what) {
+    if (!point_data) return false;
+    if (array_.empty()) return comps == 1 && k != Kind::String;
+    point_arrays_ += (point_arrays_.empty() ? "" : ", ") + quote(name);
+    if (name != array_) return false;
+    if (comps != 1 || k == Kind::String) {
+      fail(ErrorCode::InvalidArgument, path_,
+           what + " is not a one-component numeric array (" + std::to_string(comps) + " component" +
+               (comps == 1 ? "" : "s") + (k == Kind::String ? ", strings" : "") + ")");
+    }
+    return true;
+  }
 };
 
 template <typename T>
@@ -250,8 +267,8 @@ std::vector<double> Reader::coordinates(const std::string& what, int64_t n) {
 // n tuples is read into *vol (returns true); everything else is skipped.
 bool Reader::field(const std::string& section, bool point_data, uint64_t n, Volume* vol) {
   return x_.field(section, [&](const FieldArray& f) {
-    if (!point_data || f.components != 1 || f.kind == Kind::String) return false;
     const std::string what = section + " FIELD array " + quote(f.name);
+    if (!wanted(point_data, f.name, f.components, f.kind, what)) return false;
     if (uint64_t(f.tuples) != n) {
       header_error(what + " has " + std::to_string(f.tuples) + " tuples, not the " + std::to_string(n) + " points");
     }
@@ -299,7 +316,7 @@ void Reader::attributes(bool point_data, uint64_t n, Volume* vol, bool* found) {
       if (t != "lookup_table") header_error("SCALARS " + quote(name) + " is not followed by LOOKUP_TABLE");
       word("the LOOKUP_TABLE name");
       const std::string what = section + " SCALARS " + quote(name);
-      if (point_data && !*found && comps == 1 && k != Kind::String) {
+      if (!*found && wanted(point_data, name, comps, k, what)) {
         array_name_ = name;
         read_array(what, k, size, *vol);
         *found = true;
@@ -324,6 +341,13 @@ void Reader::attributes(bool point_data, uint64_t n, Volume* vol, bool* found) {
       const std::string what = section + " " + w + " " + quote(name);
       k = type(what, &size);
       const uint64_t per = key == "vectors" || key == "normals" ? 3 : key == "tensors" ? 9 : key == "tensors6" ? 6 : 1;
+      // Only --array picks one of these (ids and flags have one component).
+      if (!array_.empty() && !*found && wanted(point_data, name, int64_t(per), k, what)) {
+        array_name_ = name;
+        read_array(what, k, size, *vol);
+        *found = true;
+        return;
+      }
       skip_array(what, k, size, count(n, per, what));
     } else if (key == "texture_coordinates") {
       const std::string name = word("TEXTURE_COORDINATES name");
@@ -411,6 +435,11 @@ Volume Reader::read() {
                    ", FIELD, CELL_DATA, POINT_DATA)");
     }
   }
+  if (!found && !array_.empty()) {
+    fail(ErrorCode::InvalidArgument, path_,
+         "the POINT_DATA has no SCALARS or FIELD array named " + quote(array_) +
+             (point_arrays_.empty() ? std::string(" (it has none)") : " (it has " + point_arrays_ + ")"));
+  }
   if (!found) {
     fail(ErrorCode::VolumeHeader, path_,
          "no one-component numeric point array: the POINT_DATA has no SCALARS with one component and no "
@@ -436,8 +465,8 @@ Volume Reader::read() {
 
 }  // namespace
 
-Volume read_vtk_legacy(const std::string& path) {
-  Reader r(path);
+Volume read_vtk_legacy(const std::string& path, const std::string& array) {
+  Reader r(path, array);
   return r.read();
 }
 
