@@ -85,7 +85,7 @@ class VtkMeshReader {
         Cells c = read_cells(to_upper(k));
         if (k == "polygons" || k == "triangle_strips") {
           faces(c, k == "triangle_strips", sink);
-        } else if (!c.offset.empty() && c.offset.size() > 1) {
+        } else if (c.offset.size() > 1) {  // at least one cell
           notices.add(std::string(k == "verts" ? "VERTS cell" : "LINES cell"), "line " + std::to_string(line_),
                       "skipped");
         }
